@@ -1,0 +1,7 @@
+//! Turbida: a physically based spectral renderer for participating media.
+#![deny(missing_docs)]
+
+pub mod conventions;
+pub mod math;
+pub mod spectrum;
+pub mod sampling;

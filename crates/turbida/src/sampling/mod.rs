@@ -1,0 +1,7 @@
+//! Sampling: warps from [0,1)ⁿ to domains, as `sample_x` / `x_pdf` (/ `invert_x`) triples
+//! (pbrt-v4 `util/sampling.h`), tabulated distributions, and the χ² test harness.
+
+pub mod chi2;
+mod warps;
+
+pub use warps::*;

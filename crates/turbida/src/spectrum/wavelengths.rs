@@ -1,0 +1,112 @@
+//! The wavelengths a camera path carries: a hero wavelength plus three rotations of it in
+//! primary sample space (Wilkie et al. 2014, "Hero Wavelength Spectral Sampling"), each warped
+//! by the visible-importance density of pbrt-v4 / Mitsuba 3 so that the tails of 360–830 nm,
+//! where the CIE curves are tiny, get few samples.
+
+use super::sampled::N_SPECTRUM_SAMPLES;
+use crate::conventions::{LAMBDA_MAX, LAMBDA_MIN};
+
+/// The 4 wavelengths (nm) of a path and the pdf each was sampled with (1/nm).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct SampledWavelengths {
+    /// Wavelengths in nm.
+    pub lambda: [f32; N_SPECTRUM_SAMPLES],
+    /// Sampling density of each wavelength, per nm. Zero once a secondary is terminated.
+    pub pdf: [f32; N_SPECTRUM_SAMPLES],
+}
+
+/// Density of the visible-importance wavelength distribution at `lambda` (pbrt-v4
+/// `VisibleWavelengthsPDF`): ∝ 1/cosh²(0.0072(λ − 538)) on [360, 830] nm.
+#[must_use]
+pub fn visible_wavelengths_pdf(lambda: f32) -> f32 {
+    if !(LAMBDA_MIN..=LAMBDA_MAX).contains(&lambda) {
+        return 0.0;
+    }
+    let c = (0.0072 * (lambda - 538.0)).cosh();
+    0.003_939_804_2 / (c * c)
+}
+
+/// Inverse CDF of [`visible_wavelengths_pdf`] (pbrt-v4 `SampleVisibleWavelengths`).
+#[must_use]
+pub fn sample_visible_wavelengths(u: f32) -> f32 {
+    538.0 - 138.888_889 * (0.856_910_62 - 1.827_501_97 * u).atanh()
+}
+
+impl SampledWavelengths {
+    /// Hero-wavelength sample from one uniform number `u`.
+    #[must_use]
+    pub fn sample_visible(u: f32) -> Self {
+        let mut lambda = [0.0; N_SPECTRUM_SAMPLES];
+        let mut pdf = [0.0; N_SPECTRUM_SAMPLES];
+        for i in 0..N_SPECTRUM_SAMPLES {
+            let mut up = u + i as f32 / N_SPECTRUM_SAMPLES as f32;
+            if up >= 1.0 {
+                up -= 1.0;
+            }
+            lambda[i] = sample_visible_wavelengths(up).clamp(LAMBDA_MIN, LAMBDA_MAX);
+            pdf[i] = visible_wavelengths_pdf(lambda[i]);
+        }
+        Self { lambda, pdf }
+    }
+    /// Fixed wavelengths with unit pdf (for tests and tabulation).
+    #[must_use]
+    pub fn fixed(lambda: [f32; N_SPECTRUM_SAMPLES]) -> Self {
+        Self { lambda, pdf: [1.0; N_SPECTRUM_SAMPLES] }
+    }
+    /// Keep only the hero wavelength: used where the path's direction depends on λ
+    /// (dispersion, or a chromatic medium sampled without spectral MIS).
+    pub fn terminate_secondary(&mut self) {
+        if self.secondary_terminated() {
+            return;
+        }
+        for i in 1..N_SPECTRUM_SAMPLES {
+            self.pdf[i] = 0.0;
+        }
+        self.pdf[0] /= N_SPECTRUM_SAMPLES as f32;
+    }
+    /// Whether only the hero wavelength remains.
+    #[must_use]
+    pub fn secondary_terminated(&self) -> bool {
+        self.pdf[1..].iter().all(|&p| p == 0.0)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Number of points of the midpoint rule used to integrate the pdf.
+    const N_QUAD: usize = 100_000;
+
+    #[test]
+    fn visible_pdf_integrates_to_one() {
+        let h = (LAMBDA_MAX - LAMBDA_MIN) as f64 / N_QUAD as f64;
+        let s: f64 = (0..N_QUAD)
+            .map(|i| f64::from(visible_wavelengths_pdf(LAMBDA_MIN + (i as f64 + 0.5) as f32 * h as f32)) * h)
+            .sum();
+        assert!((s - 1.0).abs() < 2e-3, "∫pdf = {s}");
+    }
+
+    #[test]
+    fn visible_sampling_inverts_cdf() {
+        // CDF(sample(u)) == u, with the CDF integrated numerically.
+        for &u in &[0.05_f32, 0.25, 0.5, 0.75, 0.95] {
+            let l = sample_visible_wavelengths(u);
+            let n = 20_000;
+            let h = (l - LAMBDA_MIN) / n as f32;
+            let cdf: f32 = (0..n).map(|i| visible_wavelengths_pdf(LAMBDA_MIN + (i as f32 + 0.5) * h) * h).sum();
+            assert!((cdf - u).abs() < 2e-3, "u={u} cdf={cdf}");
+        }
+    }
+
+    #[test]
+    fn hero_rotation_stays_in_range() {
+        for k in 0..100 {
+            let wl = SampledWavelengths::sample_visible(k as f32 / 100.0);
+            for i in 0..4 {
+                assert!((LAMBDA_MIN..=LAMBDA_MAX).contains(&wl.lambda[i]));
+                assert!(wl.pdf[i] > 0.0);
+            }
+        }
+    }
+}
