@@ -5,3 +5,4 @@ pub mod conventions;
 pub mod math;
 pub mod spectrum;
 pub mod sampling;
+pub mod shape;

@@ -2,6 +2,9 @@
 //! (pbrt-v4 `util/sampling.h`), tabulated distributions, and the χ² test harness.
 
 pub mod chi2;
+mod rng;
 mod warps;
+
+pub use rng::Pcg32;
 
 pub use warps::*;
