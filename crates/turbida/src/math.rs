@@ -4,7 +4,6 @@
 //! (`render_from_object`): `render_from_object.point(p_object)` gives a render-space point.
 
 pub use glam::{Mat3, Mat4, Vec2, Vec3, Vec4};
-use serde::{Deserialize, Serialize};
 
 /// π as f32.
 pub const PI: f32 = std::f32::consts::PI;
