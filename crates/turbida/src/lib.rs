@@ -2,7 +2,11 @@
 #![deny(missing_docs)]
 
 pub mod conventions;
+pub mod error;
 pub mod math;
-pub mod spectrum;
 pub mod sampling;
+pub mod scene;
 pub mod shape;
+pub mod spectrum;
+
+pub use error::{Error, Result};

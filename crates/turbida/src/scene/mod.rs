@@ -1,0 +1,139 @@
+//! Scenes: the serde description ([`desc`]), its JSON reading/writing, and the runtime
+//! [`Scene`] built from it ([`build`]).
+
+pub mod desc;
+
+use std::path::Path;
+
+pub use desc::{PluginDesc, SceneDesc};
+
+use crate::error::{Error, closest};
+
+impl SceneDesc {
+    /// Parse a native JSON scene. `file` is used in error messages and to resolve relative
+    /// paths later.
+    pub fn from_json_str(text: &str, file: Option<&Path>) -> Result<Self, Error> {
+        let value: serde_json::Value = serde_json::from_str(text).map_err(|e| {
+            Error::scene(file, format!("line {}, column {}", e.line(), e.column()), format!("invalid JSON: {e}"))
+        })?;
+        Self::from_json_value(value, file)
+    }
+
+    /// From an already-parsed JSON value (the Python dict arrives this way).
+    pub fn from_json_value(value: serde_json::Value, file: Option<&Path>) -> Result<Self, Error> {
+        let serde_json::Value::Object(map) = value else {
+            return Err(Error::scene(file, "", "a scene must be an object {\"type\": \"scene\", ...}"));
+        };
+        match map.get("type").and_then(|t| t.as_str()) {
+            Some("scene") => {}
+            Some(t) => {
+                return Err(Error::scene(file, "type", format!("the top level must have \"type\": \"scene\", found \"{t}\"")));
+            }
+            None => return Err(Error::scene(file, "", "the top level must have \"type\": \"scene\"")),
+        }
+        let mut objects = indexmap::IndexMap::new();
+        for (key, v) in map {
+            if key == "type" {
+                continue;
+            }
+            let plugin = parse_plugin(v, file, &key)?;
+            objects.insert(key, plugin);
+        }
+        Ok(Self { objects })
+    }
+
+    /// Serialise back to a JSON value (round-trips through [`SceneDesc::from_json_value`]).
+    #[must_use]
+    pub fn to_json_value(&self) -> serde_json::Value {
+        let mut m = serde_json::Map::new();
+        m.insert("type".into(), "scene".into());
+        for (k, v) in &self.objects {
+            m.insert(k.clone(), serde_json::to_value(v).expect("scene descriptions always serialise"));
+        }
+        serde_json::Value::Object(m)
+    }
+
+    /// Pretty JSON text.
+    #[must_use]
+    pub fn to_json_string(&self) -> String {
+        serde_json::to_string_pretty(&self.to_json_value()).expect("JSON values always print")
+    }
+}
+
+/// Deserialise one plugin, turning serde's message into one that names the element and
+/// suggests the nearest valid key or type.
+fn parse_plugin(v: serde_json::Value, file: Option<&Path>, key: &str) -> Result<PluginDesc, Error> {
+    serde_path_to_error::deserialize::<_, PluginDesc>(v).map_err(|e| {
+        let path = e.path().to_string();
+        let element = if path == "." || path.is_empty() { format!("\"{key}\"") } else { format!("\"{key}\".{path}") };
+        Error::scene(file, element, improve_serde_message(&e.inner().to_string()))
+    })
+}
+
+/// serde says "unknown field `reflectnce`, expected one of `reflectance`, …" — add a
+/// "did you mean" with the closest candidate. Same for unknown variants (plugin types).
+#[must_use]
+pub fn improve_serde_message(msg: &str) -> String {
+    let (what, rest) = if let Some(r) = msg.strip_prefix("unknown field `") {
+        ("key", r)
+    } else if let Some(r) = msg.strip_prefix("unknown variant `") {
+        ("type", r)
+    } else {
+        return msg.to_string();
+    };
+    let Some(end) = rest.find('`') else { return msg.to_string() };
+    let word = &rest[..end];
+    let candidates: Vec<&str> = rest[end..].split('`').skip(2).step_by(2).collect();
+    match closest(word, candidates.iter().copied()) {
+        Some(c) => format!("unknown {what} \"{word}\" (did you mean \"{c}\"?); {}", &msg[msg.find("expected").unwrap_or(0)..]),
+        None => format!("unknown {what} \"{word}\"; {}", &msg[msg.find("expected").unwrap_or(0)..]),
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    const CORNELL: &str = r#"{
+        "type": "scene",
+        "integrator": {"type": "path", "max_depth": 8},
+        "sensor": {"type": "perspective", "fov": 40,
+                   "to_world": [{"lookat": {"origin": [0, 1, 4], "target": [0, 1, 0]}}],
+                   "film": {"type": "hdrfilm", "width": 64, "height": 48, "rfilter": {"type": "box"}},
+                   "sampler": {"type": "independent", "sample_count": 16}},
+        "red": {"type": "diffuse", "reflectance": [0.6, 0.05, 0.05]},
+        "floor": {"type": "rectangle", "bsdf": {"type": "ref", "id": "red"},
+                  "to_world": [{"rotate": {"axis": [1, 0, 0], "angle": -90}}, {"scale": 2}]},
+        "light": {"type": "sphere", "radius": 0.2, "center": [0, 1.8, 0],
+                  "emitter": {"type": "area", "radiance": {"type": "rgb", "value": [10, 10, 10]}}}
+    }"#;
+
+    #[test]
+    fn parses_and_round_trips() {
+        let s = SceneDesc::from_json_str(CORNELL, None).unwrap();
+        assert_eq!(s.objects.len(), 5);
+        let back = SceneDesc::from_json_value(s.to_json_value(), None).unwrap();
+        assert_eq!(s, back);
+    }
+
+    #[test]
+    fn unknown_key_suggests_nearest() {
+        let text = r#"{"type": "scene", "m": {"type": "diffuse", "reflectnce": 0.5}}"#;
+        let e = SceneDesc::from_json_str(text, Some(Path::new("x.json"))).unwrap_err().to_string();
+        assert!(e.contains("did you mean \"reflectance\""), "{e}");
+        assert!(e.contains("x.json") && e.contains("\"m\""), "{e}");
+    }
+
+    #[test]
+    fn unknown_type_suggests_nearest() {
+        let text = r#"{"type": "scene", "m": {"type": "difuse"}}"#;
+        let e = SceneDesc::from_json_str(text, None).unwrap_err().to_string();
+        assert!(e.contains("did you mean \"diffuse\""), "{e}");
+    }
+
+    #[test]
+    fn syntax_error_has_line() {
+        let e = SceneDesc::from_json_str("{\"type\": \"scene\",\n  \"a\": }", None).unwrap_err().to_string();
+        assert!(e.contains("line 2"), "{e}");
+    }
+}
