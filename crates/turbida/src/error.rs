@@ -56,9 +56,17 @@ pub enum Error {
 
 impl Error {
     /// A scene error at `element` of `file`.
-    pub fn scene(file: Option<&std::path::Path>, element: impl Into<String>, message: impl Into<String>) -> Self {
+    pub fn scene(
+        file: Option<&std::path::Path>,
+        element: impl Into<String>,
+        message: impl Into<String>,
+    ) -> Self {
         Self::Scene {
-            location: SceneLocation { file: file.map(PathBuf::from), line: None, element: element.into() },
+            location: SceneLocation {
+                file: file.map(PathBuf::from),
+                line: None,
+                element: element.into(),
+            },
             message: message.into(),
         }
     }
@@ -75,7 +83,9 @@ pub fn edit_distance(a: &str, b: &str) -> usize {
     for (i, ca) in a.chars().enumerate() {
         let mut cur = vec![i + 1; b.len() + 1];
         for (j, &cb) in b.iter().enumerate() {
-            cur[j + 1] = (prev[j] + usize::from(ca != cb)).min(prev[j + 1] + 1).min(cur[j] + 1);
+            cur[j + 1] = (prev[j] + usize::from(ca != cb))
+                .min(prev[j + 1] + 1)
+                .min(cur[j] + 1);
         }
         prev = cur;
     }

@@ -1003,9 +1003,11 @@ impl PluginDesc {
     #[must_use]
     pub fn type_name(&self) -> String {
         match serde_json::to_value(self) {
-            Ok(serde_json::Value::Object(m)) => {
-                m.get("type").and_then(|t| t.as_str()).unwrap_or("?").to_string()
-            }
+            Ok(serde_json::Value::Object(m)) => m
+                .get("type")
+                .and_then(|t| t.as_str())
+                .unwrap_or("?")
+                .to_string(),
             _ => "?".into(),
         }
     }

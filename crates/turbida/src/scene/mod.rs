@@ -14,7 +14,11 @@ impl SceneDesc {
     /// paths later.
     pub fn from_json_str(text: &str, file: Option<&Path>) -> Result<Self, Error> {
         let value: serde_json::Value = serde_json::from_str(text).map_err(|e| {
-            Error::scene(file, format!("line {}, column {}", e.line(), e.column()), format!("invalid JSON: {e}"))
+            Error::scene(
+                file,
+                format!("line {}, column {}", e.line(), e.column()),
+                format!("invalid JSON: {e}"),
+            )
         })?;
         Self::from_json_value(value, file)
     }
@@ -22,14 +26,28 @@ impl SceneDesc {
     /// From an already-parsed JSON value (the Python dict arrives this way).
     pub fn from_json_value(value: serde_json::Value, file: Option<&Path>) -> Result<Self, Error> {
         let serde_json::Value::Object(map) = value else {
-            return Err(Error::scene(file, "", "a scene must be an object {\"type\": \"scene\", ...}"));
+            return Err(Error::scene(
+                file,
+                "",
+                "a scene must be an object {\"type\": \"scene\", ...}",
+            ));
         };
         match map.get("type").and_then(|t| t.as_str()) {
             Some("scene") => {}
             Some(t) => {
-                return Err(Error::scene(file, "type", format!("the top level must have \"type\": \"scene\", found \"{t}\"")));
+                return Err(Error::scene(
+                    file,
+                    "type",
+                    format!("the top level must have \"type\": \"scene\", found \"{t}\""),
+                ));
             }
-            None => return Err(Error::scene(file, "", "the top level must have \"type\": \"scene\"")),
+            None => {
+                return Err(Error::scene(
+                    file,
+                    "",
+                    "the top level must have \"type\": \"scene\"",
+                ));
+            }
         }
         let mut objects = indexmap::IndexMap::new();
         for (key, v) in map {
@@ -48,7 +66,10 @@ impl SceneDesc {
         let mut m = serde_json::Map::new();
         m.insert("type".into(), "scene".into());
         for (k, v) in &self.objects {
-            m.insert(k.clone(), serde_json::to_value(v).expect("scene descriptions always serialise"));
+            m.insert(
+                k.clone(),
+                serde_json::to_value(v).expect("scene descriptions always serialise"),
+            );
         }
         serde_json::Value::Object(m)
     }
@@ -65,7 +86,11 @@ impl SceneDesc {
 fn parse_plugin(v: serde_json::Value, file: Option<&Path>, key: &str) -> Result<PluginDesc, Error> {
     serde_path_to_error::deserialize::<_, PluginDesc>(v).map_err(|e| {
         let path = e.path().to_string();
-        let element = if path == "." || path.is_empty() { format!("\"{key}\"") } else { format!("\"{key}\".{path}") };
+        let element = if path == "." || path.is_empty() {
+            format!("\"{key}\"")
+        } else {
+            format!("\"{key}\".{path}")
+        };
         Error::scene(file, element, improve_serde_message(&e.inner().to_string()))
     })
 }
@@ -81,12 +106,20 @@ pub fn improve_serde_message(msg: &str) -> String {
     } else {
         return msg.to_string();
     };
-    let Some(end) = rest.find('`') else { return msg.to_string() };
+    let Some(end) = rest.find('`') else {
+        return msg.to_string();
+    };
     let word = &rest[..end];
     let candidates: Vec<&str> = rest[end..].split('`').skip(2).step_by(2).collect();
     match closest(word, candidates.iter().copied()) {
-        Some(c) => format!("unknown {what} \"{word}\" (did you mean \"{c}\"?); {}", &msg[msg.find("expected").unwrap_or(0)..]),
-        None => format!("unknown {what} \"{word}\"; {}", &msg[msg.find("expected").unwrap_or(0)..]),
+        Some(c) => format!(
+            "unknown {what} \"{word}\" (did you mean \"{c}\"?); {}",
+            &msg[msg.find("expected").unwrap_or(0)..]
+        ),
+        None => format!(
+            "unknown {what} \"{word}\"; {}",
+            &msg[msg.find("expected").unwrap_or(0)..]
+        ),
     }
 }
 
@@ -119,7 +152,9 @@ mod tests {
     #[test]
     fn unknown_key_suggests_nearest() {
         let text = r#"{"type": "scene", "m": {"type": "diffuse", "reflectnce": 0.5}}"#;
-        let e = SceneDesc::from_json_str(text, Some(Path::new("x.json"))).unwrap_err().to_string();
+        let e = SceneDesc::from_json_str(text, Some(Path::new("x.json")))
+            .unwrap_err()
+            .to_string();
         assert!(e.contains("did you mean \"reflectance\""), "{e}");
         assert!(e.contains("x.json") && e.contains("\"m\""), "{e}");
     }
@@ -127,13 +162,17 @@ mod tests {
     #[test]
     fn unknown_type_suggests_nearest() {
         let text = r#"{"type": "scene", "m": {"type": "difuse"}}"#;
-        let e = SceneDesc::from_json_str(text, None).unwrap_err().to_string();
+        let e = SceneDesc::from_json_str(text, None)
+            .unwrap_err()
+            .to_string();
         assert!(e.contains("did you mean \"diffuse\""), "{e}");
     }
 
     #[test]
     fn syntax_error_has_line() {
-        let e = SceneDesc::from_json_str("{\"type\": \"scene\",\n  \"a\": }", None).unwrap_err().to_string();
+        let e = SceneDesc::from_json_str("{\"type\": \"scene\",\n  \"a\": }", None)
+            .unwrap_err()
+            .to_string();
         assert!(e.contains("line 2"), "{e}");
     }
 }

@@ -1,0 +1,154 @@
+//! The unidirectional path tracer: next-event estimation with multiple importance sampling
+//! (Veach 1997, ch. 9; pbrt-v4 `PathIntegrator::Li`) and Russian roulette.
+
+use crate::bsdf::TransportMode;
+use crate::light::LightSampleContext;
+use crate::math::{Frame, Ray, offset_ray_origin};
+use crate::sampler::Sampler;
+use crate::sampling::power_heuristic;
+use crate::scene::Scene;
+use crate::spectrum::{SampledSpectrum, SampledWavelengths};
+
+/// Radiance arriving at the camera along `ray` (which starts at the camera, `t_max` = far
+/// clip), at wavelengths `wl`.
+pub fn path_li(scene: &Scene, mut ray: Ray, t_max: f32, wl: &SampledWavelengths, sampler: &mut Sampler) -> SampledSpectrum {
+    let settings = &scene.integrator;
+    let mut l = SampledSpectrum::ZERO;
+    let mut beta = SampledSpectrum::ONE;
+    // Number of scattering vertices so far; a vertex found after `depth` bounces closes a
+    // path of `depth + 1` segments.
+    let mut depth: u32 = 0;
+    let mut specular_bounce = true;
+    let mut prev_ctx = LightSampleContext { p: ray.o, n: crate::math::Vec3::ZERO };
+    let mut prev_bsdf_pdf = 0.0f32;
+    let mut eta_scale = 1.0f32;
+    let mut t_max = t_max;
+    let n_lights = scene.lights.len();
+    let light_select_pdf = if n_lights > 0 { 1.0 / n_lights as f32 } else { 0.0 };
+
+    loop {
+        let Some((shape_id, hit)) = scene.aggregate.intersect(&ray, t_max) else {
+            // Escaped: infinite lights.
+            if depth == 0 && settings.hide_emitters {
+                break;
+            }
+            for &li in &scene.infinite_lights {
+                let light = &scene.lights[li as usize];
+                let le = light.le(ray.d, wl);
+                if le.is_zero() {
+                    continue;
+                }
+                let w = if specular_bounce {
+                    1.0
+                } else {
+                    power_heuristic(prev_bsdf_pdf, light_select_pdf * light.pdf_li(&prev_ctx, ray.d, ray.o, ray.d))
+                };
+                l += beta * le * w;
+            }
+            break;
+        };
+        t_max = f32::INFINITY;
+        let info = &scene.shape_info[shape_id as usize];
+        let wo_world = -ray.d;
+
+        // Emission of an area light that was hit.
+        if let Some(li) = info.light {
+            if !(depth == 0 && settings.hide_emitters) {
+                let light = &scene.lights[li as usize];
+                let le = light.l(hit.p, hit.ng, hit.uv, wo_world, wl);
+                if !le.is_zero() {
+                    let w = if specular_bounce {
+                        1.0
+                    } else {
+                        power_heuristic(prev_bsdf_pdf, light_select_pdf * light.pdf_li(&prev_ctx, ray.d, hit.p, hit.ng))
+                    };
+                    l += beta * le * w;
+                }
+            }
+        }
+
+        let material = &scene.materials[info.material as usize];
+        if material.is_null() {
+            // Index-matched boundary: continue the ray unchanged, without a new vertex.
+            ray = Ray::new(offset_ray_origin(hit.p, hit.ng, ray.d), ray.d);
+            continue;
+        }
+        if depth + 2 > settings.max_depth {
+            break;
+        }
+
+        let frame = Frame::from_zx(hit.ns, hit.dpdu);
+        let wo = frame.to_local(wo_world);
+        if wo.z == 0.0 {
+            break;
+        }
+        let bsdf = material.bsdf(hit.uv, wl);
+        let flags = bsdf.flags();
+
+        // Next-event estimation.
+        if n_lights > 0 && flags.is_non_specular() {
+            let ctx = LightSampleContext { p: hit.p, n: hit.ns };
+            let (light_index, _) = crate::sampling::sample_discrete_uniform(sampler.get_1d(), n_lights);
+            let u_light = sampler.get_2d();
+            let uc = sampler.get_1d();
+            let light = &scene.lights[light_index];
+            if let Some(ls) = light.sample_li(&ctx, u_light, uc, wl) {
+                if ls.pdf > 0.0 && !ls.l.is_zero() {
+                    let wi = frame.to_local(ls.wi);
+                    let f = bsdf.f(wo, wi, TransportMode::Radiance) * wi.z.abs();
+                    // Guard against light leaks where shading and geometric normals disagree.
+                    if !f.is_zero() && ls.wi.dot(hit.ng) * wi.z > 0.0 {
+                        let o = offset_ray_origin(hit.p, hit.ng, ls.wi);
+                        let d = ls.p_light - o;
+                        let dist = d.length();
+                        let shadow = Ray::new(o, d / dist);
+                        if !scene.aggregate.occluded(&shadow, dist * (1.0 - 1e-4)) {
+                            let light_pdf = light_select_pdf * ls.pdf;
+                            let w = if ls.is_delta {
+                                1.0
+                            } else {
+                                power_heuristic(light_pdf, bsdf.pdf(wo, wi, TransportMode::Radiance))
+                            };
+                            l += beta * f * ls.l * (w / light_pdf);
+                        }
+                    }
+                }
+            }
+        } else if n_lights > 0 {
+            // Keep the sample dimensions aligned between specular and non-specular vertices.
+            let _ = (sampler.get_1d(), sampler.get_2d(), sampler.get_1d());
+        }
+
+        // Continue the path by sampling the BSDF.
+        let uc = sampler.get_1d();
+        let u = sampler.get_2d();
+        let Some(bs) = bsdf.sample_f(wo, uc, u, TransportMode::Radiance) else { break };
+        if bs.pdf <= 0.0 || bs.f.is_zero() {
+            break;
+        }
+        let wi_world = frame.to_world(bs.wi);
+        beta *= bs.f * (bs.wi.z.abs() / bs.pdf);
+        specular_bounce = bs.flags.is_specular();
+        prev_bsdf_pdf = bs.pdf;
+        prev_ctx = LightSampleContext { p: hit.p, n: hit.ns };
+        if bs.flags.is_transmission() {
+            eta_scale *= bs.eta * bs.eta;
+        }
+        ray = Ray::new(offset_ray_origin(hit.p, hit.ng, wi_world), wi_world);
+        depth += 1;
+
+        // Russian roulette on the throughput with the radiance-scaling of refraction removed
+        // (pbrt-v4), so that paths inside glass are not killed for being "dark".
+        if depth >= settings.rr_depth {
+            let q = (beta.max_component() * eta_scale).min(0.95);
+            if sampler.get_1d() >= q {
+                break;
+            }
+            beta /= q;
+        }
+        if !beta.is_finite() {
+            break;
+        }
+    }
+    l
+}

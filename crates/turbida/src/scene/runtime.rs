@@ -1,0 +1,92 @@
+//! The runtime scene: everything the integrators read, built once from a [`super::SceneDesc`].
+
+use std::sync::Arc;
+
+use crate::accel::Aggregate;
+use crate::camera::Camera;
+use crate::film::Filter;
+use crate::integrator::IntegratorSettings;
+use crate::light::Light;
+use crate::material::Material;
+use crate::sampler::{IndependentSampler, Sampler, SobolSampler};
+use crate::shape::Shape;
+
+/// Film settings.
+#[derive(Clone, Debug)]
+pub struct FilmSettings {
+    /// Pixels across.
+    pub width: u32,
+    /// Pixels down.
+    pub height: u32,
+    /// Reconstruction filter.
+    pub filter: Filter,
+}
+
+/// Sampler family.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum SamplerKind {
+    /// Independent.
+    Independent,
+    /// Owen-scrambled Sobol.
+    Sobol,
+}
+
+/// Sampler settings.
+#[derive(Clone, Copy, Debug)]
+pub struct SamplerSettings {
+    /// Family.
+    pub kind: SamplerKind,
+    /// Samples per pixel.
+    pub spp: u32,
+    /// Seed.
+    pub seed: u32,
+}
+
+impl SamplerSettings {
+    /// A sampler for one worker.
+    #[must_use]
+    pub fn make(&self, seed: u32) -> Sampler {
+        match self.kind {
+            SamplerKind::Independent => Sampler::Independent(IndependentSampler::new(seed)),
+            SamplerKind::Sobol => Sampler::Sobol(SobolSampler::new(seed)),
+        }
+    }
+}
+
+/// Per-shape records.
+#[derive(Clone, Debug)]
+pub struct ShapeInfo {
+    /// Index into [`Scene::materials`].
+    pub material: u32,
+    /// Index into [`Scene::lights`] if the shape emits.
+    pub light: Option<u32>,
+    /// Medium inside, if any (index into the scene's media).
+    pub interior: Option<u32>,
+    /// Medium outside, if any.
+    pub exterior: Option<u32>,
+}
+
+/// A scene ready to render.
+#[derive(Debug)]
+pub struct Scene {
+    /// The camera.
+    pub camera: Camera,
+    /// Film.
+    pub film: FilmSettings,
+    /// Sampler.
+    pub sampler: SamplerSettings,
+    /// Integrator.
+    pub integrator: IntegratorSettings,
+    /// Shapes in render space.
+    pub shapes: Vec<Arc<Shape>>,
+    /// One record per shape.
+    pub shape_info: Vec<ShapeInfo>,
+    /// Materials.
+    pub materials: Vec<Material>,
+    /// All lights (area lights included).
+    pub lights: Vec<Light>,
+    /// Indices of the infinite lights in `lights`.
+    pub infinite_lights: Vec<u32>,
+    /// Ray-intersection accelerator over `shapes`.
+    pub aggregate: Aggregate,
+}

@@ -1,0 +1,34 @@
+#!/usr/bin/env bash
+# The whole test suite: Rust unit/integration tests, then the Python package and its pytest
+# suite (API, CLI, and image comparisons against Mitsuba 3 and Mitsuba's media test data).
+# Installs everything it needs from the project's own files (Cargo.lock, pyproject.toml).
+set -euo pipefail
+cd "$(dirname "$0")/.."
+
+echo "== rustfmt"
+cargo fmt --all --check
+
+echo "== cargo test"
+cargo test --workspace --locked
+
+echo "== build the CLI (release)"
+cargo build --release --locked -p turbida-cli
+
+echo "== Python package + test dependencies"
+VENV=${TURBIDA_VENV:-.venv}
+if [ ! -x "$VENV/bin/python" ]; then
+  python3 -m venv "$VENV"
+fi
+"$VENV/bin/python" -m pip install -q --upgrade pip
+"$VENV/bin/python" -m pip install -q -e ".[test]"
+
+echo "== pytest"
+set +e
+TURBIDA_BIN="$PWD/target/release/turbida" "$VENV/bin/python" -m pytest -q -ra tests/python "$@"
+rc=$?
+set -e
+if [ "$rc" -eq 5 ]; then
+  echo "pytest collected no tests: that is a failure of the suite, not a pass" >&2
+  exit 1
+fi
+exit "$rc"
