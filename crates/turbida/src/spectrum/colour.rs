@@ -1,0 +1,120 @@
+//! Colorimetry: the CIE 1931 observer, the D65 illuminant, XYZ ↔ linear sRGB and the sRGB
+//! transfer curves.
+
+use super::cie::{
+    CIE_D65, CIE_D65_Y_INTEGRAL, CIE_LAMBDA_MAX, CIE_LAMBDA_MIN, CIE_X, CIE_Y, CIE_Y_INTEGRAL,
+    CIE_Z, N_CIE,
+};
+use super::{N_SPECTRUM_SAMPLES, SampledSpectrum, SampledWavelengths};
+use glam::{Mat3, Vec3};
+
+/// Linear interpolation in a 1 nm table starting at 360 nm; zero outside [360, 830] nm.
+#[inline]
+fn lerp_table(table: &[f32; N_CIE], lambda: f32) -> f32 {
+    // `!(a..=b).contains` also rejects NaN.
+    if !(CIE_LAMBDA_MIN..=CIE_LAMBDA_MAX).contains(&lambda) {
+        return 0.0;
+    }
+    let x = lambda - CIE_LAMBDA_MIN;
+    let i = (x as usize).min(N_CIE - 2);
+    let t = x - i as f32;
+    table[i] * (1.0 - t) + table[i + 1] * t
+}
+
+/// The CIE 1931 2° colour matching functions (x̄, ȳ, z̄) at `lambda` nm (zero outside
+/// 360–830 nm).
+#[must_use]
+#[inline]
+pub fn cie_xyz_bar(lambda: f32) -> Vec3 {
+    Vec3::new(
+        lerp_table(&CIE_X, lambda),
+        lerp_table(&CIE_Y, lambda),
+        lerp_table(&CIE_Z, lambda),
+    )
+}
+
+/// Scale that gives D65 luminance 1: ∫ȳ / ∫D65·ȳ.
+const D65_NORM: f32 = CIE_Y_INTEGRAL / CIE_D65_Y_INTEGRAL;
+
+/// The CIE D65 illuminant normalised so that ∫ D65·ȳ dλ / ∫ ȳ dλ = 1 (pbrt-v4's
+/// `stdillum-D65` with `normalize`), so that an RGB emitter (1, 1, 1) has luminance 1.
+#[must_use]
+#[inline]
+pub fn d65_normalised(lambda: f32) -> f32 {
+    lerp_table(&CIE_D65, lambda) * D65_NORM
+}
+
+/// Maximum of [`d65_normalised`] over 360–830 nm (for majorants): the table is piecewise
+/// linear, so its largest node is the maximum.
+#[must_use]
+pub fn d65_normalised_max() -> f32 {
+    CIE_D65.iter().copied().fold(0.0, f32::max) * D65_NORM
+}
+
+/// CIE 1931 XYZ of the path's radiance estimate `l` at wavelengths `wl`: the Monte Carlo
+/// estimate Σᵢ L(λᵢ) {x̄,ȳ,z̄}(λᵢ) / pdf(λᵢ) / N / ∫ȳ dλ (pbrt-v4 `SampledSpectrum::ToXYZ`),
+/// so that a constant spectrum 1 has Y = 1 in expectation. Wavelengths with pdf 0 were
+/// terminated (see [`SampledWavelengths::terminate_secondary`]) and are skipped; the hero's
+/// pdf was divided by N then, which keeps the estimate unbiased.
+#[must_use]
+pub fn to_xyz(l: &SampledSpectrum, wl: &SampledWavelengths) -> Vec3 {
+    let mut xyz = Vec3::ZERO;
+    for i in 0..N_SPECTRUM_SAMPLES {
+        if wl.pdf[i] > 0.0 {
+            xyz += cie_xyz_bar(wl.lambda[i]) * (l[i] / wl.pdf[i]);
+        }
+    }
+    xyz / (N_SPECTRUM_SAMPLES as f32 * CIE_Y_INTEGRAL)
+}
+
+/// Linear sRGB → XYZ, derived from the Rec.709 primaries and the D65 white point
+/// (x, y) = (0.3127, 0.3290) of IEC 61966-2-1 (columns are the primaries' XYZ).
+pub const SRGB_TO_XYZ: [[f32; 3]; 3] = [
+    [0.412390799266, 0.357584339384, 0.180480788402],
+    [0.212639005872, 0.715168678768, 0.072192315361],
+    [0.019330818716, 0.119194779795, 0.950532152250],
+];
+
+/// XYZ → linear sRGB: the inverse of [`SRGB_TO_XYZ`] (computed in double precision).
+pub const XYZ_TO_SRGB: [[f32; 3]; 3] = [
+    [3.240969941905, -1.537383177570, -0.498610760293],
+    [-0.969243636281, 1.875967501508, 0.041555057407],
+    [0.055630079697, -0.203976958889, 1.056971514243],
+];
+
+/// A row-major 3×3 table as a glam matrix (glam is column-major).
+fn mat3(m: &[[f32; 3]; 3]) -> Mat3 {
+    Mat3::from_cols_array_2d(m).transpose()
+}
+
+/// Linear Rec.709/sRGB from XYZ (D65 white).
+#[must_use]
+pub fn xyz_to_linear_srgb(xyz: Vec3) -> Vec3 {
+    mat3(&XYZ_TO_SRGB) * xyz
+}
+
+/// XYZ from linear Rec.709/sRGB (D65 white).
+#[must_use]
+pub fn linear_srgb_to_xyz(rgb: Vec3) -> Vec3 {
+    mat3(&SRGB_TO_XYZ) * rgb
+}
+
+/// The sRGB opto-electronic transfer function (IEC 61966-2-1): linear [0, 1] → encoded.
+#[must_use]
+pub fn srgb_oetf(v: f32) -> f32 {
+    if v <= 0.003_130_8 {
+        12.92 * v
+    } else {
+        1.055 * v.powf(1.0 / 2.4) - 0.055
+    }
+}
+
+/// The inverse of [`srgb_oetf`]: encoded [0, 1] → linear.
+#[must_use]
+pub fn srgb_eotf(v: f32) -> f32 {
+    if v <= 0.040_45 {
+        v / 12.92
+    } else {
+        ((v + 0.055) / 1.055).powf(2.4)
+    }
+}
