@@ -1,6 +1,25 @@
 //! Shapes: analytic surfaces and triangle meshes, their intersection and sampling.
 //!
-//! INTERFACE STUB: the geometry engineer replaces the bodies.
+//! Every shape follows Mitsuba 3's definition and uv convention exactly (our images are
+//! compared pixel by pixel with Mitsuba renders): `sphere`, `rectangle`, `disk`, and triangle
+//! meshes (`cube`, `obj`, `ply`). Each has a `to_world` transform and `flip_normals`; meshes
+//! are transformed to render space when they are built.
+//!
+//! Sampling: [`Shape::sample_area`] is uniform by area; [`Shape::sample_solid_angle`] samples
+//! the cone a sphere subtends from an outside point (pbrt-v4 `Sphere::Sample(ctx)`) and
+//! converts an area sample to solid angle for every other case.
+
+mod disk;
+mod mesh;
+mod obj;
+mod ply;
+mod rectangle;
+mod sphere;
+
+pub use disk::Disk;
+pub use mesh::TriangleMesh;
+pub use rectangle::Rectangle;
+pub use sphere::Sphere;
 
 use crate::math::{Bounds3, Ray, Vec2, Vec3};
 
@@ -40,50 +59,129 @@ pub struct ShapeSample {
 /// A shape (closed family; one file per variant).
 #[derive(Clone, Debug)]
 pub enum Shape {
-    /// Placeholder until the geometry lands.
-    Stub,
+    /// Mitsuba `sphere`.
+    Sphere(Sphere),
+    /// Mitsuba `rectangle`.
+    Rectangle(Rectangle),
+    /// Mitsuba `disk`.
+    Disk(Disk),
+    /// Triangle mesh (Mitsuba `cube`, `obj`, `ply`).
+    Mesh(TriangleMesh),
 }
 
 impl Shape {
     /// Render-space bounds.
     #[must_use]
     pub fn bounds(&self) -> Bounds3 {
-        Bounds3::EMPTY
+        match self {
+            Self::Sphere(s) => s.bounds(),
+            Self::Rectangle(s) => s.bounds(),
+            Self::Disk(s) => s.bounds(),
+            Self::Mesh(s) => s.bounds(),
+        }
     }
     /// Number of primitives the accelerator should see (1 for analytic shapes).
     #[must_use]
     pub fn primitive_count(&self) -> usize {
-        0
+        match self {
+            Self::Sphere(_) | Self::Rectangle(_) | Self::Disk(_) => 1,
+            Self::Mesh(s) => s.triangle_count(),
+        }
     }
     /// Bounds of primitive `i`.
     #[must_use]
-    pub fn primitive_bounds(&self, _i: u32) -> Bounds3 {
-        Bounds3::EMPTY
+    pub fn primitive_bounds(&self, i: u32) -> Bounds3 {
+        match self {
+            Self::Sphere(s) => s.bounds(),
+            Self::Rectangle(s) => s.bounds(),
+            Self::Disk(s) => s.bounds(),
+            Self::Mesh(s) => s.triangle_bounds(i),
+        }
     }
     /// Intersect primitive `i` with `ray` for t in (0, `t_max`).
     #[must_use]
-    pub fn intersect_primitive(&self, _i: u32, _ray: &Ray, _t_max: f32) -> Option<SurfaceHit> {
-        None
+    pub fn intersect_primitive(&self, i: u32, ray: &Ray, t_max: f32) -> Option<SurfaceHit> {
+        match self {
+            Self::Sphere(s) => s.intersect(ray, t_max),
+            Self::Rectangle(s) => s.intersect(ray, t_max),
+            Self::Disk(s) => s.intersect(ray, t_max),
+            Self::Mesh(s) => s.intersect_triangle(i, ray, t_max),
+        }
     }
     /// Total surface area.
     #[must_use]
     pub fn area(&self) -> f32 {
-        0.0
+        match self {
+            Self::Sphere(s) => s.area(),
+            Self::Rectangle(s) => s.area(),
+            Self::Disk(s) => s.area(),
+            Self::Mesh(s) => s.area(),
+        }
     }
     /// Uniform point by area; pdf = 1/area. `uc` picks the primitive.
     #[must_use]
-    pub fn sample_area(&self, _u: Vec2, _uc: f32) -> ShapeSample {
-        ShapeSample { p: Vec3::ZERO, n: Vec3::Z, uv: Vec2::ZERO, pdf: 0.0 }
+    pub fn sample_area(&self, u: Vec2, uc: f32) -> ShapeSample {
+        match self {
+            Self::Sphere(s) => s.sample_area(u),
+            Self::Rectangle(s) => s.sample_area(u),
+            Self::Disk(s) => s.sample_area(u),
+            Self::Mesh(s) => s.sample_area(u, uc),
+        }
     }
     /// Point sampled as seen from `ref_p`, pdf per steradian (spheres sample their visible cone).
     #[must_use]
-    pub fn sample_solid_angle(&self, _ref_p: Vec3, _u: Vec2, _uc: f32) -> Option<ShapeSample> {
-        None
+    pub fn sample_solid_angle(&self, ref_p: Vec3, u: Vec2, uc: f32) -> Option<ShapeSample> {
+        match self {
+            Self::Sphere(s) => s.sample_solid_angle(ref_p, u),
+            _ => area_to_solid_angle(ref_p, self.sample_area(u, uc)),
+        }
     }
     /// Solid-angle density of [`Shape::sample_solid_angle`] for the direction from `ref_p`
     /// that reaches the shape at `p_hit` with normal `n_hit`.
     #[must_use]
-    pub fn pdf_solid_angle(&self, _ref_p: Vec3, _p_hit: Vec3, _n_hit: Vec3) -> f32 {
-        0.0
+    pub fn pdf_solid_angle(&self, ref_p: Vec3, p_hit: Vec3, n_hit: Vec3) -> f32 {
+        match self {
+            Self::Sphere(s) => s.pdf_solid_angle(ref_p, p_hit, n_hit),
+            _ => area_pdf_to_solid_angle(ref_p, p_hit, n_hit, self.area()),
+        }
     }
 }
+
+/// Convert a uniform-by-area sample to a density per steradian as seen from `ref_p`:
+/// dω = |cos θ_light| dA / dist² (pbrt-v4 `Triangle::Sample(ctx)`); `None` where that
+/// density is 0 or infinite (grazing or coincident points).
+fn area_to_solid_angle(ref_p: Vec3, s: ShapeSample) -> Option<ShapeSample> {
+    if s.pdf <= 0.0 {
+        return None;
+    }
+    let pdf = area_pdf_to_solid_angle(ref_p, s.p, s.n, 1.0 / s.pdf);
+    (pdf > 0.0 && pdf.is_finite()).then_some(ShapeSample { pdf, ..s })
+}
+
+/// Solid-angle density dist²/(|cos θ_light|·area) of a uniform area sample; 0 where undefined.
+fn area_pdf_to_solid_angle(ref_p: Vec3, p: Vec3, n: Vec3, area: f32) -> f32 {
+    let d = p - ref_p;
+    let dist2 = d.length_squared();
+    if dist2 <= 0.0 || area <= 0.0 {
+        return 0.0;
+    }
+    let cos_light = n.dot(d).abs() / dist2.sqrt();
+    let pdf = dist2 / (cos_light * area);
+    if pdf.is_finite() { pdf } else { 0.0 }
+}
+
+/// Validate a user transform: finite, invertible.
+fn check_transform(to_world: &crate::math::Transform, what: &str) -> Result<(), String> {
+    let ok = to_world.m.is_finite() && to_world.m_inv.is_finite();
+    let det = crate::math::Mat3::from_mat4(to_world.m).determinant();
+    if ok && det.is_finite() && det.abs() > 1e-12 {
+        Ok(())
+    } else {
+        Err(format!(
+            "{what}: 'to_world' must be a finite, invertible transform"
+        ))
+    }
+}
+
+#[cfg(test)]
+mod tests;

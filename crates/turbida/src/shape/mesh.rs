@@ -1,0 +1,382 @@
+//! Triangle meshes (Mitsuba `cube`, `obj`, `ply`), stored in render space.
+
+use super::{ShapeSample, SurfaceHit, check_transform};
+use crate::math::{Bounds3, Ray, Transform, Vec2, Vec3};
+use crate::sampling::sample_uniform_triangle;
+use std::path::Path;
+
+/// An indexed triangle mesh in render space. Barycentrics follow Mitsuba:
+/// p = (1 − b1 − b2)·p0 + b1·p1 + b2·p2, and without texture coordinates uv = (b1, b2).
+#[derive(Clone, Debug)]
+pub struct TriangleMesh {
+    positions: Vec<Vec3>,
+    /// Unit shading normals per vertex (zero where undefined); `None` with `face_normals`.
+    normals: Option<Vec<Vec3>>,
+    uvs: Option<Vec<Vec2>>,
+    indices: Vec<[u32; 3]>,
+    /// Normalised cumulative triangle areas (last entry 1) for picking a triangle by area.
+    area_cdf: Vec<f32>,
+    area: f32,
+    bounds: Bounds3,
+    flip_normals: bool,
+}
+
+impl TriangleMesh {
+    /// A mesh from object-space data, transformed to render space by `to_world`.
+    ///
+    /// Errors for non-finite positions/normals/uvs, attribute arrays whose length differs from
+    /// `positions`, out-of-range indices, or a mesh without any non-degenerate triangle;
+    /// degenerate (zero-area) triangles are dropped. Without `normals` and unless
+    /// `face_normals`, smooth vertex normals are computed as Mitsuba's
+    /// `Mesh::recompute_vertex_normals` does (angle-weighted, Thürmer & Wüthrich 1998).
+    pub fn new(
+        positions: Vec<Vec3>,
+        normals: Option<Vec<Vec3>>,
+        uvs: Option<Vec<Vec2>>,
+        indices: Vec<[u32; 3]>,
+        to_world: Transform,
+        flip_normals: bool,
+        face_normals: bool,
+    ) -> Result<Self, String> {
+        check_transform(&to_world, "mesh")?;
+        let nv = positions.len();
+        if let Some(i) = positions.iter().position(|p| !p.is_finite()) {
+            return Err(format!(
+                "mesh: vertex {i} has a non-finite position {}",
+                positions[i]
+            ));
+        }
+        if let Some(n) = &normals {
+            if n.len() != nv {
+                return Err(format!("mesh: {} normals for {nv} vertices", n.len()));
+            }
+            if let Some(i) = n.iter().position(|v| !v.is_finite()) {
+                return Err(format!("mesh: vertex {i} has a non-finite normal"));
+            }
+        }
+        if let Some(t) = &uvs {
+            if t.len() != nv {
+                return Err(format!(
+                    "mesh: {} texture coordinates for {nv} vertices",
+                    t.len()
+                ));
+            }
+            if let Some(i) = t.iter().position(|v| !v.is_finite()) {
+                return Err(format!(
+                    "mesh: vertex {i} has non-finite texture coordinates"
+                ));
+            }
+        }
+        if let Some((f, tri)) = indices
+            .iter()
+            .enumerate()
+            .find(|(_, t)| t.iter().any(|&i| i as usize >= nv))
+        {
+            return Err(format!(
+                "mesh: face {f} has vertex indices {tri:?}, out of range for {nv} vertices"
+            ));
+        }
+        let positions: Vec<Vec3> = positions.into_iter().map(|p| to_world.point(p)).collect();
+        let indices: Vec<[u32; 3]> = indices
+            .into_iter()
+            .filter(|t| {
+                let [p0, p1, p2] = t.map(|i| positions[i as usize]);
+                let a = (p1 - p0).cross(p2 - p0).length();
+                a.is_finite() && a > 0.0
+            })
+            .collect();
+        if indices.is_empty() {
+            return Err("mesh: no non-degenerate triangles".into());
+        }
+        let normals = if face_normals {
+            None
+        } else if let Some(n) = normals {
+            Some(
+                n.into_iter()
+                    .map(|n| to_world.normal(n).normalize_or_zero())
+                    .collect(),
+            )
+        } else {
+            Some(vertex_normals(&positions, &indices))
+        };
+        let mut acc = 0.0f64;
+        let mut area_cdf: Vec<f32> = indices
+            .iter()
+            .map(|t| {
+                let [p0, p1, p2] = t.map(|i| positions[i as usize]);
+                acc += 0.5 * f64::from((p1 - p0).cross(p2 - p0).length());
+                acc as f32
+            })
+            .collect();
+        for c in &mut area_cdf {
+            *c = (f64::from(*c) / acc) as f32;
+        }
+        if let Some(last) = area_cdf.last_mut() {
+            *last = 1.0;
+        }
+        let bounds = positions
+            .iter()
+            .fold(Bounds3::EMPTY, |b, &p| b.with_point(p));
+        Ok(Self {
+            positions,
+            normals,
+            uvs,
+            indices,
+            area_cdf,
+            area: acc as f32,
+            bounds,
+            flip_normals,
+        })
+    }
+
+    /// Mitsuba's `cube`: [-1,1]³ as 12 triangles on 24 vertices, with Mitsuba's face order,
+    /// winding, per-face normals and uvs (read from Mitsuba 3.9.1's `vertex_*_buffer()`).
+    pub fn cube(to_world: Transform, flip_normals: bool) -> Result<Self, String> {
+        // Per face: the normal, then its 4 corners in Mitsuba's order; uvs repeat per face.
+        const FACES: [([f32; 3], [[f32; 3]; 4]); 6] = [
+            (
+                [0., -1., 0.],
+                [
+                    [1., -1., -1.],
+                    [1., -1., 1.],
+                    [-1., -1., 1.],
+                    [-1., -1., -1.],
+                ],
+            ),
+            (
+                [0., 1., 0.],
+                [[1., 1., -1.], [-1., 1., -1.], [-1., 1., 1.], [1., 1., 1.]],
+            ),
+            (
+                [1., 0., 0.],
+                [[1., -1., -1.], [1., 1., -1.], [1., 1., 1.], [1., -1., 1.]],
+            ),
+            (
+                [0., 0., 1.],
+                [[1., -1., 1.], [1., 1., 1.], [-1., 1., 1.], [-1., -1., 1.]],
+            ),
+            (
+                [-1., 0., 0.],
+                [
+                    [-1., -1., 1.],
+                    [-1., 1., 1.],
+                    [-1., 1., -1.],
+                    [-1., -1., -1.],
+                ],
+            ),
+            (
+                [0., 0., -1.],
+                [
+                    [1., 1., -1.],
+                    [1., -1., -1.],
+                    [-1., -1., -1.],
+                    [-1., 1., -1.],
+                ],
+            ),
+        ];
+        const UV: [[f32; 2]; 4] = [[0., 1.], [1., 1.], [1., 0.], [0., 0.]];
+        let (mut p, mut n, mut uv, mut idx) = (vec![], vec![], vec![], vec![]);
+        for (f, (normal, corners)) in FACES.iter().enumerate() {
+            let b = 4 * f as u32;
+            for (c, t) in corners.iter().zip(UV) {
+                p.push(Vec3::from(*c));
+                n.push(Vec3::from(*normal));
+                uv.push(Vec2::from(t));
+            }
+            idx.push([b, b + 1, b + 2]);
+            idx.push([b + 3, b, b + 2]);
+        }
+        Self::new(p, Some(n), Some(uv), idx, to_world, flip_normals, false)
+    }
+
+    /// Load a Wavefront OBJ file (see [`TriangleMesh::new`] for the semantics).
+    pub fn load_obj(
+        path: &Path,
+        to_world: Transform,
+        flip_normals: bool,
+        face_normals: bool,
+    ) -> Result<Self, String> {
+        let d = super::obj::read_obj(path)?;
+        Self::new(
+            d.positions,
+            d.normals,
+            d.uvs,
+            d.indices,
+            to_world,
+            flip_normals,
+            face_normals,
+        )
+        .map_err(|e| format!("{}: {e}", path.display()))
+    }
+
+    /// Load a PLY file, ascii or binary (see [`TriangleMesh::new`] for the semantics).
+    pub fn load_ply(
+        path: &Path,
+        to_world: Transform,
+        flip_normals: bool,
+        face_normals: bool,
+    ) -> Result<Self, String> {
+        let d = super::ply::read_ply(path)?;
+        Self::new(
+            d.positions,
+            d.normals,
+            d.uvs,
+            d.indices,
+            to_world,
+            flip_normals,
+            face_normals,
+        )
+        .map_err(|e| format!("{}: {e}", path.display()))
+    }
+
+    /// Number of triangles.
+    #[must_use]
+    pub fn triangle_count(&self) -> usize {
+        self.indices.len()
+    }
+
+    /// Render-space bounds.
+    #[must_use]
+    pub fn bounds(&self) -> Bounds3 {
+        self.bounds
+    }
+
+    /// Total area.
+    #[must_use]
+    pub fn area(&self) -> f32 {
+        self.area
+    }
+
+    fn corners(&self, i: u32) -> [Vec3; 3] {
+        self.indices[i as usize].map(|v| self.positions[v as usize])
+    }
+
+    /// Bounds of triangle `i`.
+    #[must_use]
+    pub fn triangle_bounds(&self, i: u32) -> Bounds3 {
+        let [p0, p1, p2] = self.corners(i);
+        Bounds3::new(p0, p1).with_point(p2)
+    }
+
+    /// Winding normal of triangle `i`, after `flip_normals`.
+    fn face_normal(&self, i: u32) -> Vec3 {
+        let [p0, p1, p2] = self.corners(i);
+        let n = (p1 - p0).cross(p2 - p0).normalize();
+        if self.flip_normals { -n } else { n }
+    }
+
+    /// Point, normals, uv and ∂p/∂u of triangle `i` at barycentrics (b1, b2).
+    fn surface_at(&self, i: u32, b1: f32, b2: f32) -> (Vec3, Vec3, Vec3, Vec2, Vec3) {
+        let tri = self.indices[i as usize];
+        let [p0, p1, p2] = self.corners(i);
+        let b0 = 1.0 - b1 - b2;
+        let p = b0 * p0 + b1 * p1 + b2 * p2;
+        let ng = self.face_normal(i);
+        let mut ns = ng;
+        if let Some(n) = &self.normals {
+            let [n0, n1, n2] = tri.map(|v| n[v as usize]);
+            let mut s = (b0 * n0 + b1 * n1 + b2 * n2).normalize_or_zero();
+            if self.flip_normals {
+                s = -s;
+            }
+            // Keep ns in ng's hemisphere (our convention; Mitsuba leaves it as interpolated).
+            if s != Vec3::ZERO {
+                ns = if s.dot(ng) < 0.0 { -s } else { s };
+            }
+        }
+        let (uv, t) = match &self.uvs {
+            Some(uvs) => {
+                let t = tri.map(|v| uvs[v as usize]);
+                (b0 * t[0] + b1 * t[1] + b2 * t[2], t)
+            }
+            None => (Vec2::new(b1, b2), [Vec2::ZERO, Vec2::X, Vec2::Y]),
+        };
+        // ∂p/∂u from the uv parameterisation (pbrt-v4 `Triangle::InteractionFromIntersection`).
+        let (duv02, duv12) = (t[0] - t[2], t[1] - t[2]);
+        let det = duv02.x * duv12.y - duv02.y * duv12.x;
+        let dpdu = if det.abs() > 1e-12 {
+            (duv12.y * (p0 - p2) - duv02.y * (p1 - p2)) / det
+        } else {
+            p1 - p0
+        };
+        (p, ng, ns, uv, dpdu)
+    }
+
+    /// Möller–Trumbore intersection with triangle `i` for t in (0, `t_max`).
+    #[must_use]
+    pub fn intersect_triangle(&self, i: u32, ray: &Ray, t_max: f32) -> Option<SurfaceHit> {
+        let [p0, p1, p2] = self.corners(i);
+        let (e1, e2) = (p1 - p0, p2 - p0);
+        let pvec = ray.d.cross(e2);
+        let det = e1.dot(pvec);
+        if det == 0.0 || !det.is_finite() {
+            return None;
+        }
+        let inv_det = 1.0 / det;
+        let tvec = ray.o - p0;
+        let b1 = tvec.dot(pvec) * inv_det;
+        if !(0.0..=1.0).contains(&b1) {
+            return None;
+        }
+        let qvec = tvec.cross(e1);
+        let b2 = ray.d.dot(qvec) * inv_det;
+        if b2 < 0.0 || b1 + b2 > 1.0 {
+            return None;
+        }
+        let t = e2.dot(qvec) * inv_det;
+        if !(t > 0.0 && t < t_max) {
+            return None;
+        }
+        let (p, ng, ns, uv, dpdu) = self.surface_at(i, b1, b2);
+        Some(SurfaceHit {
+            t,
+            p,
+            ng,
+            ns,
+            uv,
+            dpdu,
+            prim: i,
+        })
+    }
+
+    /// Uniform point by area: `uc` picks the triangle from the area CDF, `u` the point.
+    #[must_use]
+    pub fn sample_area(&self, u: Vec2, uc: f32) -> ShapeSample {
+        let i = self
+            .area_cdf
+            .partition_point(|&c| c <= uc)
+            .min(self.indices.len() - 1);
+        let [_, b1, b2] = sample_uniform_triangle(u);
+        let (p, ng, _, uv, _) = self.surface_at(i as u32, b1, b2);
+        ShapeSample {
+            p,
+            n: ng,
+            uv,
+            pdf: 1.0 / self.area,
+        }
+    }
+}
+
+/// Angle-weighted vertex normals (Mitsuba `Mesh::recompute_vertex_normals`); zero for
+/// vertices no triangle uses.
+fn vertex_normals(positions: &[Vec3], indices: &[[u32; 3]]) -> Vec<Vec3> {
+    let mut normals = vec![Vec3::ZERO; positions.len()];
+    for tri in indices {
+        let v = tri.map(|i| positions[i as usize]);
+        let n = (v[1] - v[0]).cross(v[2] - v[0]).normalize_or_zero();
+        for j in 0..3 {
+            let a = (v[(j + 1) % 3] - v[j]).normalize_or_zero();
+            let b = (v[(j + 2) % 3] - v[j]).normalize_or_zero();
+            normals[tri[j] as usize] += n * a.angle_between(b);
+        }
+    }
+    normals.iter().map(|n| n.normalize_or_zero()).collect()
+}
+
+/// Object-space mesh data as read from a file.
+pub(super) struct MeshData {
+    pub positions: Vec<Vec3>,
+    pub normals: Option<Vec<Vec3>>,
+    pub uvs: Option<Vec<Vec2>>,
+    pub indices: Vec<[u32; 3]>,
+}
