@@ -1,6 +1,7 @@
 //! Turbida: a physically based spectral renderer for participating media.
 #![deny(missing_docs)]
 
+pub mod accel;
 pub mod conventions;
 pub mod error;
 pub mod math;
