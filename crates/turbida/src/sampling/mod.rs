@@ -2,9 +2,11 @@
 //! (pbrt-v4 `util/sampling.h`), tabulated distributions, and the χ² test harness.
 
 pub mod chi2;
+pub mod distribution;
 mod rng;
 mod warps;
 
+pub use distribution::{PiecewiseConstant1D, PiecewiseConstant2D};
 pub use rng::Pcg32;
 
 pub use warps::*;
