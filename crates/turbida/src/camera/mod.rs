@@ -1,0 +1,1 @@
+//! Cameras (Mitsuba 3 sensors).

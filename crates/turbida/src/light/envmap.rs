@@ -1,0 +1,400 @@
+//! Mitsuba 3 `envmap`: a lat-long (equirectangular) environment of linear RGB texels,
+//! importance-sampled by luminance.
+//!
+//! Mitsuba 3's lookup (`envmap.cpp`, checked numerically against Mitsuba 3.9.1): for a local
+//! direction d, u = atan2(d.x, −d.z)/(2π) wrapped to [0, 1), v = acos(d.y)/π; row 0 is +Y,
+//! u = 0 is −Z, u = ¼ is +X. The lookup is bilinear at pixel position
+//! (u·W − ½, v·(H − 1)): periodic in u with texel *centres* at (i + ½)/W, but in v the first
+//! and last rows sit *on* the poles (row j at v = j/(H − 1)), clamped.
+
+use super::{LightLiSample, LightSampleContext, check_transform};
+use crate::math::{INV_PI, Mat3, PI, Transform, Vec2, Vec3};
+use crate::sampling::PiecewiseConstant2D;
+use crate::spectrum::{RgbKind, SampledSpectrum, SampledWavelengths, Spectrum};
+
+/// Mitsuba's lat-long coordinates of a unit direction (see the module docs).
+#[must_use]
+pub fn equirect_uv(d: Vec3) -> Vec2 {
+    let u = d.x.atan2(-d.z) * (0.5 * INV_PI);
+    let u = u - u.floor();
+    // `u - floor(u)` can round to exactly 1 for tiny negative u.
+    let u = if u >= 1.0 { 0.0 } else { u };
+    Vec2::new(u, d.y.clamp(-1.0, 1.0).acos() * INV_PI)
+}
+
+/// Inverse of [`equirect_uv`]: θ = πv from +Y, φ = 2πu from −Z towards +X.
+#[must_use]
+pub fn equirect_direction(uv: Vec2) -> Vec3 {
+    let (sin_t, cos_t) = (PI * uv.y).sin_cos();
+    let (sin_p, cos_p) = (2.0 * PI * uv.x).sin_cos();
+    Vec3::new(sin_t * sin_p, cos_t, -sin_t * cos_p)
+}
+
+/// Environment map light.
+#[derive(Clone, Debug)]
+pub struct EnvMap {
+    /// Texels per row.
+    width: usize,
+    /// Rows.
+    height: usize,
+    /// Texel spectra, row-major from +Y.
+    texels: Vec<Spectrum>,
+    /// Radiance multiplier (Mitsuba `scale`).
+    scale: f32,
+    /// Map-to-render rotation.
+    to_world: Transform,
+    /// Sampling density over the patches between texel centres, shifted by ½ texel in u
+    /// (see `new`).
+    distribution: PiecewiseConstant2D,
+    /// Radius of the scene's bounding sphere, set by `Light::preprocess`.
+    pub(super) scene_radius: f32,
+}
+
+impl EnvMap {
+    /// An environment map of `width × height` linear Rec.709 texels (row 0 = +Y), radiance
+    /// multiplied by `scale`; `to_world` must be a rotation (possibly with a reflection).
+    pub fn new(
+        width: usize,
+        height: usize,
+        rgb: Vec<[f32; 3]>,
+        scale: f32,
+        to_world: Transform,
+    ) -> Result<Self, String> {
+        if width == 0 || height == 0 {
+            return Err(format!(
+                "envmap: resolution must be > 0, got {width} × {height}"
+            ));
+        }
+        if rgb.len() != width * height {
+            return Err(format!(
+                "envmap: got {} texels, expected width·height = {}",
+                rgb.len(),
+                width * height
+            ));
+        }
+        if let Some(i) = rgb
+            .iter()
+            .position(|c| c.iter().any(|v| !(v.is_finite() && *v >= 0.0)))
+        {
+            return Err(format!(
+                "envmap: texel {i} is {:?}; expected finite values ≥ 0",
+                rgb[i]
+            ));
+        }
+        if !(scale.is_finite() && scale >= 0.0) {
+            return Err(format!(
+                "envmap: `scale` must be finite and ≥ 0, got {scale}"
+            ));
+        }
+        check_transform(&to_world, "envmap: `to_world`")?;
+        let m = Mat3::from_mat4(to_world.m);
+        if !(m.transpose() * m).abs_diff_eq(Mat3::IDENTITY, 1e-4) {
+            return Err("envmap: `to_world` must be a rotation (no scale or shear)".into());
+        }
+        let lum: Vec<f32> = rgb
+            .iter()
+            .map(|c| scale * (0.2126 * c[0] + 0.7152 * c[1] + 0.0722 * c[2]))
+            .collect();
+        // One cell per bilinear patch: cell (i, j) spans texel centres i..i+1 (periodic) and
+        // rows j..j+1, where the lookup interpolates exactly these 4 texels. Their mean is
+        // > 0 wherever the radiance is, so the sampler covers the whole support. The sin θ
+        // factor makes the density close to uniform in solid angle times luminance.
+        let nv = (height - 1).max(1);
+        let mut func = vec![0.0; width * nv];
+        for j in 0..nv {
+            let (r0, r1) = (j.min(height - 1), (j + 1).min(height - 1));
+            let sin_theta = (PI * (j as f32 + 0.5) / nv as f32).sin();
+            for i in 0..width {
+                let i1 = (i + 1) % width;
+                let sum = lum[r0 * width + i]
+                    + lum[r0 * width + i1]
+                    + lum[r1 * width + i]
+                    + lum[r1 * width + i1];
+                func[j * width + i] = 0.25 * sum * sin_theta;
+            }
+        }
+        let distribution = PiecewiseConstant2D::new(&func, width, nv)?;
+        let texels = rgb
+            .iter()
+            .map(|&c| Spectrum::from_rgb(c, RgbKind::Illuminant))
+            .collect();
+        Ok(Self {
+            width,
+            height,
+            texels,
+            scale,
+            to_world,
+            distribution,
+            scene_radius: 1.0,
+        })
+    }
+
+    /// The 4 texels (index, weight) that the bilinear lookup at `uv` blends (Mitsuba 3).
+    fn lookup_weights(&self, uv: Vec2) -> [(usize, f32); 4] {
+        let x = uv.x * self.width as f32 - 0.5;
+        let x0 = x.floor();
+        let fx = x - x0;
+        let i0 = (x0 as i64).rem_euclid(self.width as i64) as usize;
+        let i1 = (i0 + 1) % self.width;
+        let (j0, j1, fy) = if self.height == 1 {
+            (0, 0, 0.0)
+        } else {
+            let y = (uv.y * (self.height - 1) as f32).clamp(0.0, (self.height - 1) as f32);
+            let j0 = (y.floor() as usize).min(self.height - 2);
+            (j0, j0 + 1, y - j0 as f32)
+        };
+        let w = self.width;
+        [
+            (j0 * w + i0, (1.0 - fx) * (1.0 - fy)),
+            (j0 * w + i1, fx * (1.0 - fy)),
+            (j1 * w + i0, (1.0 - fx) * fy),
+            (j1 * w + i1, fx * fy),
+        ]
+    }
+
+    /// Radiance at map coordinates `uv`: the bilinear blend of the texels' spectra.
+    fn eval_uv(&self, uv: Vec2, wl: &SampledWavelengths) -> SampledSpectrum {
+        let mut l = SampledSpectrum::ZERO;
+        for (i, w) in self.lookup_weights(uv) {
+            if w > 0.0 {
+                l += self.texels[i].sample(wl) * w;
+            }
+        }
+        l * self.scale
+    }
+
+    /// Local map direction of the render-space direction `w`.
+    fn to_local(&self, w: Vec3) -> Option<Vec3> {
+        self.to_world.m_inv.transform_vector3(w).try_normalize()
+    }
+
+    pub(super) fn le(&self, ray_d: Vec3, wl: &SampledWavelengths) -> SampledSpectrum {
+        match self.to_local(ray_d) {
+            Some(d) => self.eval_uv(equirect_uv(d), wl),
+            None => SampledSpectrum::ZERO,
+        }
+    }
+
+    pub(super) fn sample_li(
+        &self,
+        ctx: &LightSampleContext,
+        u: Vec2,
+        wl: &SampledWavelengths,
+    ) -> Option<LightLiSample> {
+        if self.distribution.integral() <= 0.0 {
+            return None;
+        }
+        let (p, pdf_map) = self.distribution.sample_continuous(u);
+        // Undo the half-texel shift of the sampling grid.
+        let uu = p.x + 0.5 / self.width as f32;
+        let uv = Vec2::new(if uu >= 1.0 { uu - 1.0 } else { uu }, p.y);
+        let sin_theta = (PI * uv.y).sin();
+        if !(pdf_map > 0.0 && sin_theta > 0.0) {
+            return None;
+        }
+        // dω = 2π² sin θ du dv (θ = πv, φ = 2πu).
+        let pdf = pdf_map / (2.0 * PI * PI * sin_theta);
+        let wi = self.to_world.vector(equirect_direction(uv)).normalize();
+        Some(LightLiSample {
+            l: self.eval_uv(uv, wl),
+            wi,
+            pdf,
+            p_light: ctx.p + wi * (2.0 * self.scene_radius),
+            is_delta: false,
+        })
+    }
+
+    pub(super) fn pdf_li(&self, wi: Vec3) -> f32 {
+        let Some(d) = self.to_local(wi) else {
+            return 0.0;
+        };
+        if self.distribution.integral() <= 0.0 {
+            return 0.0;
+        }
+        // sqrt(x² + z²), not sqrt(1 − y²): accurate near the poles.
+        let sin_theta = (d.x * d.x + d.z * d.z).sqrt();
+        if sin_theta <= 0.0 {
+            return 0.0;
+        }
+        let uv = equirect_uv(d);
+        let up = (uv.x - 0.5 / self.width as f32).rem_euclid(1.0);
+        self.distribution.pdf(Vec2::new(up, uv.y)) / (2.0 * PI * PI * sin_theta)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::light::Light;
+    use crate::light::test_util::wl;
+    use crate::sampling::chi2::{Chi2Test, SphericalDomain};
+
+    /// χ² histogram resolution (cos θ × φ).
+    const RES: (usize, usize) = (21, 41);
+    /// Samples per χ² test.
+    const N_SAMPLES: usize = 300_000;
+    /// Significance level.
+    const ALPHA: f64 = 0.01;
+    /// Fixed seed.
+    const SEED: u64 = 2024;
+
+    #[test]
+    fn equirect_round_trip_and_axes() {
+        assert!((equirect_uv(-Vec3::Z) - Vec2::new(0.0, 0.5)).length() < 1e-6);
+        assert!((equirect_uv(Vec3::X) - Vec2::new(0.25, 0.5)).length() < 1e-6);
+        assert!((equirect_uv(Vec3::Z) - Vec2::new(0.5, 0.5)).length() < 1e-6);
+        assert!(equirect_uv(Vec3::Y).y.abs() < 1e-6);
+        for k in 0..200 {
+            let uv = Vec2::new((k as f32 * 0.618_034).fract(), (k as f32 + 0.5) / 200.0);
+            let back = equirect_uv(equirect_direction(uv));
+            let du = (back.x - uv.x).abs();
+            assert!(
+                du.min(1.0 - du) < 1e-4 && (back.y - uv.y).abs() < 1e-4,
+                "{uv} → {back}"
+            );
+        }
+    }
+
+    #[test]
+    fn lookup_matches_mitsuba() {
+        // Mitsuba 3.9.1 scalar_rgb: envmap from an 8×4 bitmap with texel (i, j) = (i+1, j+1, 0),
+        // scale 1, eval along the (normalised) ray direction d gave (red, green):
+        const MITSUBA: [([f32; 3], f32, f32); 10] = [
+            ([0.0, 1.0, 0.0], 4.5, 1.0),
+            ([0.0, -1.0, 0.0], 4.5, 4.0),
+            ([0.0, 0.0, -1.0], 4.5, 2.5),
+            ([1.0, 0.0, 0.0], 2.5, 2.5),
+            ([0.0, 0.0, 1.0], 4.5, 2.5),
+            ([-1.0, 0.0, 0.0], 6.5, 2.5),
+            ([1.0, 0.0, -1.0], 1.5, 2.5),
+            ([0.3, 0.2, -0.9], 1.63234, 2.30159),
+            ([0.1, 0.99, 0.1], 3.5, 1.1355),
+            ([-0.2, -0.5, 0.3], 5.24867, 3.4034),
+        ];
+        let (w, h) = (8, 4);
+        let rgb = (0..w * h)
+            .map(|k| [(k % w + 1) as f32, (k / w + 1) as f32, 0.0])
+            .collect();
+        let env = EnvMap::new(w, h, rgb, 1.0, Transform::IDENTITY).unwrap();
+        for (d, red, green) in MITSUBA {
+            let uv = equirect_uv(Vec3::from(d).normalize());
+            let (mut r, mut g) = (0.0, 0.0);
+            for (i, wt) in env.lookup_weights(uv) {
+                r += wt * (i % w + 1) as f32;
+                g += wt * (i / w + 1) as f32;
+            }
+            assert!(
+                (r - red).abs() < 1e-3 && (g - green).abs() < 1e-3,
+                "{d:?}: ({r}, {g})"
+            );
+        }
+    }
+
+    #[test]
+    fn constant_map_gives_upsampled_texel_times_scale() {
+        let c = [0.2, 0.5, 0.9];
+        let rot = Transform::rotate(Vec3::new(1.0, 2.0, 0.5), 40.0);
+        let env = Light::EnvMap(EnvMap::new(3, 2, vec![c; 6], 2.0, rot).unwrap());
+        let expect = Spectrum::from_rgb(c, RgbKind::Illuminant).sample(&wl()) * 2.0;
+        for d in [Vec3::X, Vec3::Y, -Vec3::Y, Vec3::new(0.3, -0.4, 0.2)] {
+            let l = env.le(d, &wl());
+            assert!((0..4).all(|k| (l[k] - expect[k]).abs() <= 1e-5 * expect[k].max(1.0)));
+        }
+    }
+
+    fn spot_map(w: usize, h: usize) -> Vec<[f32; 3]> {
+        (0..w * h)
+            .map(|k| {
+                let (i, j) = (k % w, k / w);
+                if (i, j) == (11, 2) {
+                    [30.0, 20.0, 10.0]
+                } else {
+                    [0.2, 0.3, 0.4 + 0.1 * (i % 3) as f32]
+                }
+            })
+            .collect()
+    }
+
+    #[test]
+    fn chi2_sample_li_vs_pdf_li() {
+        let (w, h) = (16, 8);
+        let rot = Transform::rotate(Vec3::new(0.3, 1.0, -0.2), 70.0);
+        let env = Light::EnvMap(EnvMap::new(w, h, spot_map(w, h), 1.5, rot).unwrap());
+        let ctx = LightSampleContext {
+            p: Vec3::new(0.1, 0.2, 0.3),
+            n: Vec3::ZERO,
+        };
+        let t = Chi2Test::new(SphericalDomain, RES, N_SAMPLES, SEED);
+        let r = t.run(
+            |u| env.sample_li(&ctx, u, 0.5, &wl()).map(|s| s.wi),
+            |wi| env.pdf_li(&ctx, wi, Vec3::ZERO, Vec3::ZERO),
+        );
+        assert!(
+            (r.pdf_integral - 1.0).abs() < 1e-2,
+            "∫pdf = {}",
+            r.pdf_integral
+        );
+        r.assert_pass(ALPHA, "envmap sample_li");
+    }
+
+    #[test]
+    fn sample_value_and_pdf_agree_with_le_and_pdf_li() {
+        let (w, h) = (16, 8);
+        let env =
+            Light::EnvMap(EnvMap::new(w, h, spot_map(w, h), 1.0, Transform::IDENTITY).unwrap());
+        let ctx = LightSampleContext {
+            p: Vec3::ZERO,
+            n: Vec3::ZERO,
+        };
+        let mut rng = crate::sampling::Pcg32::new(SEED, 1);
+        for _ in 0..500 {
+            let s = env.sample_li(&ctx, rng.uniform2(), 0.5, &wl()).unwrap();
+            let pdf = env.pdf_li(&ctx, s.wi, Vec3::ZERO, Vec3::ZERO);
+            assert!(
+                (pdf - s.pdf).abs() <= 2e-3 * s.pdf,
+                "pdf {} vs pdf_li {pdf}",
+                s.pdf
+            );
+            let le = env.le(s.wi, &wl());
+            assert!((0..4).all(|k| (le[k] - s.l[k]).abs() <= 1e-3 * s.l[k].max(1e-3)));
+        }
+    }
+
+    #[test]
+    fn black_map_and_bad_input() {
+        let env = EnvMap::new(4, 2, vec![[0.0; 3]; 8], 1.0, Transform::IDENTITY).unwrap();
+        let ctx = LightSampleContext {
+            p: Vec3::ZERO,
+            n: Vec3::ZERO,
+        };
+        assert!(env.sample_li(&ctx, Vec2::splat(0.5), &wl()).is_none());
+        assert_eq!(env.pdf_li(Vec3::X), 0.0);
+        let id = Transform::IDENTITY;
+        assert!(
+            EnvMap::new(0, 2, vec![], 1.0, id)
+                .unwrap_err()
+                .contains("resolution")
+        );
+        assert!(
+            EnvMap::new(2, 2, vec![[1.0; 3]; 3], 1.0, id)
+                .unwrap_err()
+                .contains("texels")
+        );
+        assert!(
+            EnvMap::new(1, 1, vec![[-1.0, 0.0, 0.0]], 1.0, id)
+                .unwrap_err()
+                .contains("texel 0")
+        );
+        assert!(
+            EnvMap::new(1, 1, vec![[1.0; 3]], f32::NAN, id)
+                .unwrap_err()
+                .contains("scale")
+        );
+        let s = Transform::scale(Vec3::splat(2.0));
+        assert!(
+            EnvMap::new(1, 1, vec![[1.0; 3]], 1.0, s)
+                .unwrap_err()
+                .contains("rotation")
+        );
+    }
+}

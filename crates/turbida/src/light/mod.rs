@@ -1,0 +1,188 @@
+//! Light sources (Mitsuba 3 emitters): `point`, `spot`, `directional`, `area`, `constant`,
+//! `envmap`. Radiance comes out as [`SampledSpectrum`] at the path's wavelengths.
+//!
+//! `sample_li` returns the radiance *arriving* at the reference point (for point and spot
+//! lights that includes the 1/r² falloff, as pbrt-v4's `SampleLi`), not divided by the pdf.
+//!
+//! Lat-long maps use Mitsuba 3's convention, see [`equirect_uv`].
+
+mod area;
+mod constant;
+mod directional;
+mod envmap;
+mod point;
+mod spot;
+
+pub use area::AreaLight;
+pub use constant::ConstantLight;
+pub use directional::DirectionalLight;
+pub use envmap::{EnvMap, equirect_direction, equirect_uv};
+pub use point::PointLight;
+pub use spot::SpotLight;
+
+use crate::math::{Bounds3, Transform, Vec2, Vec3};
+use crate::spectrum::{SampledSpectrum, SampledWavelengths};
+
+/// The point being lit.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct LightSampleContext {
+    /// Reference point.
+    pub p: Vec3,
+    /// Surface normal there; the zero vector inside media.
+    pub n: Vec3,
+}
+
+/// A light sample as seen from a reference point.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct LightLiSample {
+    /// Radiance arriving at the reference point along −`wi` (incl. 1/r² for delta positions).
+    pub l: SampledSpectrum,
+    /// Unit direction from the reference point towards the light.
+    pub wi: Vec3,
+    /// Density per steradian; 1 for delta lights.
+    pub pdf: f32,
+    /// Point for the shadow ray; for infinite and directional lights 2·scene radius away.
+    pub p_light: Vec3,
+    /// Whether the sample comes from a delta distribution (no MIS possible).
+    pub is_delta: bool,
+}
+
+/// A light source (closed family; one file per variant).
+#[derive(Clone, Debug)]
+pub enum Light {
+    /// Isotropic point light.
+    Point(PointLight),
+    /// Mitsuba spot light.
+    Spot(SpotLight),
+    /// Distant light, optionally with a finite angular size.
+    Directional(DirectionalLight),
+    /// Emitting shape.
+    Area(AreaLight),
+    /// Constant environment.
+    Constant(ConstantLight),
+    /// Lat-long environment map.
+    EnvMap(EnvMap),
+}
+
+impl Light {
+    /// Sample a direction towards the light from `ctx`.
+    #[must_use]
+    pub fn sample_li(
+        &self,
+        ctx: &LightSampleContext,
+        u: Vec2,
+        uc: f32,
+        wl: &SampledWavelengths,
+    ) -> Option<LightLiSample> {
+        match self {
+            Self::Point(l) => l.sample_li(ctx, wl),
+            Self::Spot(l) => l.sample_li(ctx, wl),
+            Self::Directional(l) => l.sample_li(ctx, u, wl),
+            Self::Area(l) => l.sample_li(ctx, u, uc, wl),
+            Self::Constant(l) => l.sample_li(ctx, u, wl),
+            Self::EnvMap(l) => l.sample_li(ctx, u, wl),
+        }
+    }
+
+    /// Solid-angle density of [`Self::sample_li`] for direction `wi`; for area lights
+    /// `p_hit`/`n_hit` are the point hit on the emitter and its normal (infinite lights
+    /// ignore them). 0 for delta lights.
+    #[must_use]
+    pub fn pdf_li(&self, ctx: &LightSampleContext, wi: Vec3, p_hit: Vec3, n_hit: Vec3) -> f32 {
+        match self {
+            Self::Point(_) | Self::Spot(_) => 0.0,
+            Self::Directional(l) => l.pdf_li(wi),
+            Self::Area(l) => l.pdf_li(ctx, p_hit, n_hit),
+            Self::Constant(l) => l.pdf_li(wi),
+            Self::EnvMap(l) => l.pdf_li(wi),
+        }
+    }
+
+    /// Radiance leaving an area light at `p` (normal `n`, surface coords `uv`) in direction
+    /// `w`; 0 for every other light.
+    #[must_use]
+    pub fn l(
+        &self,
+        p: Vec3,
+        n: Vec3,
+        uv: Vec2,
+        w: Vec3,
+        wl: &SampledWavelengths,
+    ) -> SampledSpectrum {
+        match self {
+            Self::Area(l) => l.l(p, n, uv, w, wl),
+            _ => SampledSpectrum::ZERO,
+        }
+    }
+
+    /// Radiance of an infinite light seen looking along `ray_d`; 0 for finite lights.
+    #[must_use]
+    pub fn le(&self, ray_d: Vec3, wl: &SampledWavelengths) -> SampledSpectrum {
+        match self {
+            Self::Directional(l) => l.le(ray_d, wl),
+            Self::Constant(l) => l.le(wl),
+            Self::EnvMap(l) => l.le(ray_d, wl),
+            Self::Point(_) | Self::Spot(_) | Self::Area(_) => SampledSpectrum::ZERO,
+        }
+    }
+
+    /// Tell lights at infinity how large the scene is (for `p_light`); call before rendering.
+    pub fn preprocess(&mut self, scene_bounds: &Bounds3) {
+        let r = scene_radius(scene_bounds);
+        match self {
+            Self::Directional(l) => l.scene_radius = r,
+            Self::Constant(l) => l.scene_radius = r,
+            Self::EnvMap(l) => l.scene_radius = r,
+            Self::Point(_) | Self::Spot(_) | Self::Area(_) => {}
+        }
+    }
+
+    /// Whether the light is at infinity, i.e. rays that escape the scene may see it through
+    /// [`Self::le`] (constant, envmap, directional — the latter only when it has an angle).
+    #[must_use]
+    pub fn is_infinite(&self) -> bool {
+        matches!(
+            self,
+            Self::Directional(_) | Self::Constant(_) | Self::EnvMap(_)
+        )
+    }
+
+    /// Whether [`Self::sample_li`] samples a delta distribution.
+    #[must_use]
+    pub fn is_delta(&self) -> bool {
+        match self {
+            Self::Point(_) | Self::Spot(_) => true,
+            Self::Directional(l) => l.is_delta(),
+            Self::Area(_) | Self::Constant(_) | Self::EnvMap(_) => false,
+        }
+    }
+}
+
+/// Radius of the scene's bounding sphere (Mitsuba's `bsphere`), at least 1e-3 so shadow
+/// rays to lights at infinity never have zero length.
+fn scene_radius(b: &Bounds3) -> f32 {
+    if b.is_empty() {
+        1.0
+    } else {
+        (0.5 * b.diagonal().length()).max(1e-3)
+    }
+}
+
+/// Validate that `t` is finite and non-singular; `what` names the parameter.
+pub(crate) fn check_transform(t: &Transform, what: &str) -> Result<(), String> {
+    let det = crate::math::Mat3::from_mat4(t.m).determinant();
+    if !t.m.is_finite() || !t.m_inv.is_finite() || !det.is_finite() || det.abs() < 1e-12 {
+        return Err(format!("{what}: expected a finite, invertible transform"));
+    }
+    Ok(())
+}
+
+#[cfg(test)]
+pub(crate) mod test_util {
+    use crate::spectrum::SampledWavelengths;
+
+    /// Fixed wavelengths for tests.
+    pub fn wl() -> SampledWavelengths {
+        SampledWavelengths::fixed([450.0, 520.0, 600.0, 680.0])
+    }
+}
