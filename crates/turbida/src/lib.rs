@@ -2,8 +2,10 @@
 #![deny(missing_docs)]
 
 pub mod accel;
+pub mod camera;
 pub mod conventions;
 pub mod error;
+pub mod light;
 pub mod math;
 pub mod sampling;
 pub mod scene;
