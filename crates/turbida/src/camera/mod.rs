@@ -72,7 +72,11 @@ impl CameraBase {
             ));
         }
         let det = Mat3::from_mat4(to_world.m).determinant();
-        if !to_world.m.is_finite() || !to_world.m_inv.is_finite() || !(det.abs() > 1e-12) {
+        if !to_world.m.is_finite()
+            || !to_world.m_inv.is_finite()
+            || det.is_nan()
+            || det.abs() <= 1e-12
+        {
             return Err("camera: `to_world` must be a finite, invertible transform".into());
         }
         Ok(Self {

@@ -71,7 +71,7 @@ pub fn fov_from_focal_length(mm: f32, aspect: f32) -> f32 {
 pub struct PerspectiveCamera {
     /// Placement, resolution, clip planes.
     pub base: CameraBase,
-    /// tan(x_fov / 2).
+    /// tan(`x_fov` / 2).
     tan_half_x: f32,
 }
 
@@ -152,8 +152,8 @@ mod tests {
         Camera::Perspective(PerspectiveCamera::new(base, fov, axis).unwrap())
     }
 
-    /// Mitsuba 3.9.1 scalar_rgb, perspective fov 40 on a 64×32 film, to_world =
-    /// look_at(origin (0,0.5,4), target (0,−0.5,0), up +y): sample_ray(position) → ray.d.
+    /// Mitsuba 3.9.1 `scalar_rgb`, perspective fov 40 on a 64×32 film, `to_world` =
+    /// `look_at`(origin (0,0.5,4), target (0,−0.5,0), up +y): `sample_ray(position)` → `ray.d`.
     const MITSUBA_X: [([f32; 2], [f32; 3]); 5] = [
         ([0.5, 0.5], [0.0, -0.242536, -0.970143]),
         ([0.0, 0.0], [-0.337126, -0.0611176, -0.939474]),

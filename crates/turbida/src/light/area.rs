@@ -50,7 +50,7 @@ impl AreaLight {
         wl: &SampledWavelengths,
     ) -> Option<LightLiSample> {
         let ss = self.shape.sample_solid_angle(ctx.p, u, uc)?;
-        if !(ss.pdf > 0.0) {
+        if ss.pdf.is_nan() || ss.pdf <= 0.0 {
             return None;
         }
         let wi = (ss.p - ctx.p).try_normalize()?;

@@ -2,7 +2,7 @@
 //! the sphere.
 
 use super::{LightLiSample, LightSampleContext};
-use crate::math::{Vec2, Vec3};
+use crate::math::Vec2;
 use crate::sampling::{sample_uniform_sphere, uniform_sphere_pdf};
 use crate::spectrum::{SampledSpectrum, SampledWavelengths, Spectrum};
 
@@ -30,19 +30,15 @@ impl ConstantLight {
         ctx: &LightSampleContext,
         u: Vec2,
         wl: &SampledWavelengths,
-    ) -> Option<LightLiSample> {
+    ) -> LightLiSample {
         let wi = sample_uniform_sphere(u);
-        Some(LightLiSample {
+        LightLiSample {
             l: self.le(wl),
             wi,
             pdf: uniform_sphere_pdf(),
             p_light: ctx.p + wi * (2.0 * self.scene_radius),
             is_delta: false,
-        })
-    }
-
-    pub(super) fn pdf_li(&self, _wi: Vec3) -> f32 {
-        uniform_sphere_pdf()
+        }
     }
 
     pub(super) fn le(&self, wl: &SampledWavelengths) -> SampledSpectrum {
@@ -55,7 +51,7 @@ mod tests {
     use super::*;
     use crate::light::Light;
     use crate::light::test_util::wl;
-    use crate::math::{Bounds3, INV_4PI};
+    use crate::math::{Bounds3, INV_4PI, Vec3};
     use crate::sampling::chi2::{Chi2Test, SphericalDomain};
 
     #[test]

@@ -61,7 +61,7 @@ impl DirectionalLight {
         ctx: &LightSampleContext,
         u: Vec2,
         wl: &SampledWavelengths,
-    ) -> Option<LightLiSample> {
+    ) -> LightLiSample {
         let (wi, l, pdf) = if self.is_delta() {
             (self.w_light, self.irradiance.sample(wl), 1.0)
         } else {
@@ -73,13 +73,13 @@ impl DirectionalLight {
         };
         // Mitsuba `directional.cpp`: ds.p = it.p + d · 2 · bsphere.radius.
         let p_light = ctx.p + wi * (2.0 * self.scene_radius);
-        Some(LightLiSample {
+        LightLiSample {
             l,
             wi,
             pdf,
             p_light,
             is_delta: self.is_delta(),
-        })
+        }
     }
 
     pub(super) fn pdf_li(&self, wi: Vec3) -> f32 {
@@ -156,10 +156,7 @@ mod tests {
             n: Vec3::ZERO,
         };
         let t = Chi2Test::new(SphericalDomain, RES, N_SAMPLES, SEED);
-        let r = t.run(
-            |u| l.sample_li(&ctx, u, &wl()).map(|s| s.wi),
-            |w| l.pdf_li(w),
-        );
+        let r = t.run(|u| Some(l.sample_li(&ctx, u, &wl()).wi), |w| l.pdf_li(w));
         r.assert_pass(ALPHA, "directional sun disk");
         assert!(
             (r.pdf_integral - 1.0).abs() < 1e-2,
@@ -176,7 +173,7 @@ mod tests {
             p: Vec3::ZERO,
             n: Vec3::Z,
         };
-        let s = l.sample_li(&ctx, Vec2::new(0.3, 0.8), &wl()).unwrap();
+        let s = l.sample_li(&ctx, Vec2::new(0.3, 0.8), &wl());
         assert!(!s.is_delta && (s.pdf - l.pdf_li(s.wi)).abs() < 1e-3 * s.pdf);
         assert_eq!(s.l, l.le(s.wi, &wl()));
         let cos_max = 10f32.to_radians().cos();

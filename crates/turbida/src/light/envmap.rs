@@ -115,8 +115,8 @@ impl EnvMap {
         }
         let distribution = PiecewiseConstant2D::new(&func, width, nv)?;
         let texels = rgb
-            .iter()
-            .map(|&c| Spectrum::from_rgb(c, RgbKind::Illuminant))
+            .into_iter()
+            .map(|c| Spectrum::from_rgb(c, RgbKind::Illuminant))
             .collect();
         Ok(Self {
             width,

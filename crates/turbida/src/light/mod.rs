@@ -77,9 +77,9 @@ impl Light {
         match self {
             Self::Point(l) => l.sample_li(ctx, wl),
             Self::Spot(l) => l.sample_li(ctx, wl),
-            Self::Directional(l) => l.sample_li(ctx, u, wl),
+            Self::Directional(l) => Some(l.sample_li(ctx, u, wl)),
             Self::Area(l) => l.sample_li(ctx, u, uc, wl),
-            Self::Constant(l) => l.sample_li(ctx, u, wl),
+            Self::Constant(l) => Some(l.sample_li(ctx, u, wl)),
             Self::EnvMap(l) => l.sample_li(ctx, u, wl),
         }
     }
@@ -93,7 +93,7 @@ impl Light {
             Self::Point(_) | Self::Spot(_) => 0.0,
             Self::Directional(l) => l.pdf_li(wi),
             Self::Area(l) => l.pdf_li(ctx, p_hit, n_hit),
-            Self::Constant(l) => l.pdf_li(wi),
+            Self::Constant(_) => crate::sampling::uniform_sphere_pdf(),
             Self::EnvMap(l) => l.pdf_li(wi),
         }
     }

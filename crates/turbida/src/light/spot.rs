@@ -15,11 +15,11 @@ pub struct SpotLight {
     intensity: Spectrum,
     /// Cutoff half-angle (radians).
     cutoff: f32,
-    /// cos(cutoff).
+    /// cos(`cutoff`).
     cos_cutoff: f32,
     /// Full-intensity half-angle (radians).
     beam_width: f32,
-    /// cos(beam_width).
+    /// cos(`beam_width`).
     cos_beam_width: f32,
 }
 
