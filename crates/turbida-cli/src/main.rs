@@ -71,6 +71,21 @@ fn parse_defines(defs: &[String]) -> anyhow::Result<Vec<(String, String)>> {
         .collect()
 }
 
+/// Refuse an output path we cannot write *before* spending minutes rendering.
+fn check_output_path(p: &Path) -> anyhow::Result<()> {
+    let ext = p.extension().and_then(|e| e.to_str()).map(str::to_ascii_lowercase);
+    match ext.as_deref() {
+        Some("exr" | "png" | "pfm") => {}
+        _ => bail!("{}: unsupported output format; expected a .exr, .png or .pfm file name", p.display()),
+    }
+    if let Some(dir) = p.parent().filter(|d| !d.as_os_str().is_empty()) {
+        if !dir.is_dir() {
+            bail!("{}: the folder {} does not exist", p.display(), dir.display());
+        }
+    }
+    Ok(())
+}
+
 fn load(scene: Option<&Path>, defines: &[String]) -> anyhow::Result<turbida::scene::Scene> {
     let defines = parse_defines(defines)?;
     Ok(match scene {
@@ -86,7 +101,7 @@ fn render(args: &RenderArgs) -> anyhow::Result<()> {
         None => vec![PathBuf::from("turbida.exr"), PathBuf::from("turbida.png")],
     };
     for o in &outputs {
-        turbida::io::image::check_output_path(o)?;
+        check_output_path(o)?;
     }
     if let Some(t) = args.time_limit {
         if !(t.is_finite() && t > 0.0) {

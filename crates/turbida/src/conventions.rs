@@ -16,8 +16,10 @@
 //!   gives Y = 1), and writes linear Rec.709 primaries with D65 white (`XYZ_TO_LINEAR_SRGB`).
 //! * **Camera space**: Mitsuba's; the camera looks along local +z, +y is up, +x is left in the
 //!   image (Mitsuba `look_at`). Pixel (0,0) is the top-left of the image.
-//! * **Equirectangular maps** (Mitsuba `envmap`): u = atan2(d.x, −d.z)/(2π) + ½... see
-//!   [`crate::light`]; row 0 is +Y.
+//! * **Equirectangular maps** (Mitsuba `envmap`): for a local direction d,
+//!   u = atan2(d.x, −d.z)/(2π) wrapped to [0, 1), v = acos(d.y)/π; texel lookup at
+//!   (u·W − ½, v·(H − 1)), i.e. row 0 is exactly +Y and the last row exactly −Y; u = 0 looks
+//!   along −Z and u = ¼ along +X (see `light::envmap`).
 
 /// Shortest wavelength transported (nm).
 pub const LAMBDA_MIN: f32 = 360.0;
