@@ -329,3 +329,184 @@ fn flatten(node: &BuildNode, out: &mut Vec<LinearNode>) {
         }
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::math::Transform;
+    use crate::sampling::{Pcg32, sample_uniform_sphere};
+    use crate::shape::{Sphere, TriangleMesh};
+
+    /// Rays per comparison test.
+    const N_RAYS: usize = 10_000;
+    /// Fixed seed.
+    const SEED: u64 = 99;
+
+    /// Random triangles of edge ≲ `size` in [-2,2]³, random spheres and a flipped cube.
+    fn random_scene(
+        rng: &mut Pcg32,
+        n_tris: usize,
+        size: f32,
+        n_spheres: usize,
+    ) -> Vec<Arc<Shape>> {
+        let mut p = Vec::new();
+        let mut idx = Vec::new();
+        for i in 0..n_tris as u32 {
+            let c = 4.0 * Vec3::new(rng.uniform(), rng.uniform(), rng.uniform()) - 2.0;
+            for _ in 0..3 {
+                p.push(c + size * (Vec3::new(rng.uniform(), rng.uniform(), rng.uniform()) - 0.5));
+            }
+            idx.push([3 * i, 3 * i + 1, 3 * i + 2]);
+        }
+        let t = Transform::IDENTITY;
+        let mut shapes = vec![Arc::new(Shape::Mesh(
+            TriangleMesh::new(p, None, None, idx, t, false, false).unwrap(),
+        ))];
+        for _ in 0..n_spheres {
+            let c = 4.0 * Vec3::new(rng.uniform(), rng.uniform(), rng.uniform()) - 2.0;
+            let s = Sphere::new(c, 0.05 + 0.2 * rng.uniform(), t, false).unwrap();
+            shapes.push(Arc::new(Shape::Sphere(s)));
+        }
+        shapes.push(Arc::new(Shape::Mesh(TriangleMesh::cube(t, true).unwrap())));
+        shapes
+    }
+
+    fn brute_force(shapes: &[Arc<Shape>], ray: &Ray, t_max: f32) -> Option<(u32, SurfaceHit)> {
+        let mut best: Option<(u32, SurfaceHit)> = None;
+        for (s, shape) in shapes.iter().enumerate() {
+            for i in 0..shape.primitive_count() as u32 {
+                let t = best.map_or(t_max, |b| b.1.t);
+                if let Some(h) = shape.intersect_primitive(i, ray, t) {
+                    best = Some((s as u32, h));
+                }
+            }
+        }
+        best
+    }
+
+    #[test]
+    fn bvh_matches_brute_force() {
+        let mut rng = Pcg32::new(SEED, 0);
+        let shapes = random_scene(&mut rng, 3000, 0.3, 40);
+        let bvh = Aggregate::new(&shapes);
+        let (mut hits, mut occl) = (0, 0);
+        for k in 0..N_RAYS {
+            let o = 6.0 * Vec3::new(rng.uniform(), rng.uniform(), rng.uniform()) - 3.0;
+            let ray = Ray::new(o, sample_uniform_sphere(rng.uniform2()));
+            let t_max = if k % 2 == 0 {
+                f32::INFINITY
+            } else {
+                4.0 * rng.uniform()
+            };
+            let a = bvh.intersect(&ray, t_max);
+            let b = brute_force(&shapes, &ray, t_max);
+            match (a, b) {
+                (Some((sa, ha)), Some((sb, hb))) => {
+                    assert!(
+                        sa == sb && ha.prim == hb.prim && ha.t == hb.t,
+                        "ray {k}: {a:?} vs {b:?}"
+                    );
+                    hits += 1;
+                }
+                (None, None) => {}
+                _ => panic!("ray {k}: bvh {a:?} vs brute force {b:?}"),
+            }
+            let o = bvh.occluded(&ray, t_max);
+            assert_eq!(o, b.is_some(), "ray {k}: occluded");
+            occl += usize::from(o);
+        }
+        // Both outcomes must be well represented for the test to mean anything.
+        assert!(hits > N_RAYS / 5 && hits < N_RAYS * 4 / 5, "{hits} hits");
+        assert_eq!(occl, hits);
+        let b = bvh.bounds();
+        for s in &shapes {
+            assert!(b.contains(s.bounds().min) && b.contains(s.bounds().max));
+        }
+    }
+
+    #[test]
+    fn bvh_handles_empty_and_coincident_scenes() {
+        let empty = Aggregate::new(&[]);
+        let ray = Ray::new(Vec3::ZERO, Vec3::Z);
+        assert!(empty.intersect(&ray, f32::INFINITY).is_none());
+        assert!(!empty.occluded(&ray, f32::INFINITY));
+        assert!(empty.bounds().is_empty());
+        // 100 copies of one triangle: centroids coincide, so SAH cannot split.
+        let p = vec![
+            Vec3::new(-1.0, -1.0, 1.0),
+            Vec3::new(1.0, -1.0, 1.0),
+            Vec3::new(0.0, 1.0, 1.0),
+        ];
+        let idx = vec![[0, 1, 2]; 100];
+        let m = TriangleMesh::new(p, None, None, idx, Transform::IDENTITY, false, false).unwrap();
+        let bvh = Aggregate::new(&[Arc::new(Shape::Mesh(m))]);
+        let (s, h) = bvh.intersect(&ray, f32::INFINITY).unwrap();
+        assert!(s == 0 && (h.t - 1.0).abs() < 1e-6);
+        assert!(bvh.occluded(&ray, 2.0) && !bvh.occluded(&ray, 0.5));
+    }
+
+    /// Time the build over `shapes` and the closest-hit throughput of `rays`.
+    fn bench(what: &str, shapes: &[Arc<Shape>], rays: &[Ray]) {
+        let t0 = std::time::Instant::now();
+        let bvh = Aggregate::new(shapes);
+        let build = t0.elapsed();
+        let t0 = std::time::Instant::now();
+        let hits = rays
+            .iter()
+            .filter(|r| bvh.intersect(r, f32::INFINITY).is_some())
+            .count();
+        let dt = t0.elapsed().as_secs_f64();
+        println!(
+            "{what}: build {build:?} ({} nodes); {:.3} M rays/s single-threaded ({hits} of {} hit)",
+            bvh.nodes.len(),
+            rays.len() as f64 / dt / 1e6,
+            rays.len()
+        );
+    }
+
+    /// Build time and ray throughput for 1 M triangles, as a tessellated height field and as
+    /// a random soup: `cargo test -p turbida bvh_bench -- --ignored --nocapture`.
+    #[test]
+    #[ignore = "benchmark"]
+    fn bvh_bench_1m_triangles() {
+        const N_RAYS: usize = 200_000;
+        const GRID: u32 = 708; // 2·707² ≈ 1 M triangles
+        let mut rng = Pcg32::new(SEED, 1);
+        let mut p = Vec::new();
+        let mut idx = Vec::new();
+        for j in 0..GRID {
+            for i in 0..GRID {
+                let (x, y) = (
+                    4.0 * i as f32 / (GRID - 1) as f32 - 2.0,
+                    4.0 * j as f32 / (GRID - 1) as f32 - 2.0,
+                );
+                p.push(Vec3::new(x, y, 0.3 * (3.0 * x).sin() * (2.0 * y).cos()));
+                if i + 1 < GRID && j + 1 < GRID {
+                    let v = j * GRID + i;
+                    idx.push([v, v + 1, v + GRID + 1]);
+                    idx.push([v, v + GRID + 1, v + GRID]);
+                }
+            }
+        }
+        let t = Transform::IDENTITY;
+        let grid = [Arc::new(Shape::Mesh(
+            TriangleMesh::new(p, None, None, idx, t, false, false).unwrap(),
+        ))];
+        let rays: Vec<Ray> = (0..N_RAYS)
+            .map(|_| {
+                let o = Vec3::new(4.0 * rng.uniform() - 2.0, 4.0 * rng.uniform() - 2.0, 1.0);
+                Ray::new(o, sample_uniform_sphere(rng.uniform2()))
+            })
+            .collect();
+        bench("1 M-triangle height field", &grid, &rays);
+        // Edge ~ the mean spacing: a worst case of overlapping boxes.
+        let soup = random_scene(&mut rng, 1_000_000, 4.0 / 100.0, 0);
+        let rays: Vec<Ray> = (0..N_RAYS)
+            .map(|_| {
+                let o = 6.0 * Vec3::new(rng.uniform(), rng.uniform(), rng.uniform()) - 3.0;
+                Ray::new(o, sample_uniform_sphere(rng.uniform2()))
+            })
+            .collect();
+        bench("1 M-triangle random soup", &soup, &rays);
+    }
+}

@@ -548,23 +548,23 @@ fn chi2_rectangle_solid_angle() {
 
 #[test]
 fn chi2_mesh_solid_angle() {
-    // A height field ("tent" of unequal triangles) seen from above: every ray from ref_p hits
+    // A pyramid of unequal faces seen from above its apex: every face is front-facing and every ray hits
     // it at most once, so the first hit's pdf is the whole density.
     let p = vec![
         Vec3::new(-1.0, -1.0, 0.0),
         Vec3::new(1.0, -1.0, 0.3),
         Vec3::new(1.0, 1.0, 0.0),
         Vec3::new(-1.0, 1.0, -0.2),
-        Vec3::new(0.2, 0.1, 0.6),
+        Vec3::new(0.6, 0.5, 0.6),
     ];
     let idx = vec![[0, 1, 4], [1, 2, 4], [2, 3, 4], [3, 0, 4]];
     let m = TriangleMesh::new(p, None, None, idx, Transform::IDENTITY, false, false).unwrap();
-    chi2_solid_angle(&Shape::Mesh(m), Vec3::new(0.4, -0.3, 1.2), "mesh");
+    chi2_solid_angle(&Shape::Mesh(m), Vec3::new(0.6, 0.5, 2.0), "mesh");
 }
 
 #[test]
 fn mesh_area_sampling_is_proportional_to_area() {
-    // Two triangles with areas 1/2 and 3/2: the fraction of samples on each matches.
+    // Two triangles of very different areas: the fraction of samples on the first matches.
     const N: usize = 100_000;
     const TOL: f64 = 0.01; // ≈ 6σ for a binomial with N samples
     let p = vec![
