@@ -2,6 +2,7 @@
 #![deny(missing_docs)]
 
 pub mod conventions;
+pub mod io;
 pub mod math;
 pub mod spectrum;
 pub mod sampling;

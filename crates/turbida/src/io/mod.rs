@@ -1,0 +1,5 @@
+//! File input and output that the core needs: images (environment maps, textures, renders).
+
+pub mod image;
+
+pub use image::Image;
