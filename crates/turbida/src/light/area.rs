@@ -90,7 +90,7 @@ mod tests {
 
     #[test]
     fn emits_on_the_normal_side_only() {
-        let l = AreaLight::new(Arc::new(Shape::Stub), Spectrum::Constant(2.0));
+        let l = AreaLight::new(Arc::new(test_sphere()), Spectrum::Constant(2.0));
         let (p, n, uv) = (Vec3::ZERO, Vec3::Z, Vec2::ZERO);
         assert_eq!(
             l.l(p, n, uv, Vec3::new(0.0, 0.6, 0.8), &wl()),
@@ -102,13 +102,14 @@ mod tests {
 
     /// The shape for the χ² test: a unit sphere at (0, 0, 3) seen from the origin, so every
     /// sampled point faces the reference point.
-    /// INTEGRATION: replace with the geometry branch's sphere constructor, then un-ignore.
     fn test_sphere() -> Shape {
-        Shape::Stub
+        Shape::Sphere(
+            crate::shape::Sphere::new(Vec3::new(0.0, 0.0, 3.0), 1.0, crate::math::Transform::IDENTITY, false)
+                .unwrap(),
+        )
     }
 
     #[test]
-    #[ignore = "needs shapes from the geometry branch"]
     fn chi2_sample_li_vs_pdf_li() {
         let l = AreaLight::new(Arc::new(test_sphere()), Spectrum::Constant(1.0));
         let ctx = LightSampleContext {
@@ -139,7 +140,8 @@ mod tests {
                 let c = Vec3::new(0.0, 0.0, 3.0);
                 let b = w.dot(c);
                 let disc = b * b - (c.length_squared() - 1.0);
-                if disc < 0.0 {
+                // No hit, or the sphere lies behind the origin along w.
+                if disc < 0.0 || b - disc.sqrt() <= 0.0 {
                     return 0.0;
                 }
                 let p = w * (b - disc.sqrt());
