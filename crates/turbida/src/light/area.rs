@@ -83,6 +83,11 @@ mod tests {
     const RES: (usize, usize) = (21, 41);
     /// Samples per χ² test.
     const N_SAMPLES: usize = 200_000;
+    /// Centre of the unit test sphere: on the equator of the χ² parameterisation, where its
+    /// cone of directions spans several bins in both cos θ and φ.
+    const SPHERE_C: Vec3 = Vec3::new(3.0, 0.0, 0.0);
+    /// Midpoint grid per χ² cell: the sphere's silhouette cuts through cells.
+    const SILHOUETTE_SUB: usize = 64;
     /// Significance level.
     const ALPHA: f64 = 0.01;
     /// Fixed seed.
@@ -104,7 +109,7 @@ mod tests {
     /// sampled point faces the reference point.
     fn test_sphere() -> Shape {
         Shape::Sphere(
-            crate::shape::Sphere::new(Vec3::new(0.0, 0.0, 3.0), 1.0, crate::math::Transform::IDENTITY, false)
+            crate::shape::Sphere::new(SPHERE_C, 1.0, crate::math::Transform::IDENTITY, false)
                 .unwrap(),
         )
     }
@@ -117,7 +122,7 @@ mod tests {
             n: Vec3::ZERO,
         };
         let n_ok = std::cell::Cell::new(0usize);
-        let t = Chi2Test::new(SphericalDomain, RES, N_SAMPLES, SEED);
+        let t = Chi2Test::new(SphericalDomain, RES, N_SAMPLES, SEED).with_subdivisions(SILHOUETTE_SUB);
         let r = t.run(
             |u| {
                 let s = l.sample_li(&ctx, u, 0.5, &wl())?;
@@ -126,7 +131,7 @@ mod tests {
                 let pdf = l.pdf_li(
                     &ctx,
                     s.p_light,
-                    (s.p_light - Vec3::new(0.0, 0.0, 3.0)).normalize(),
+                    (s.p_light - SPHERE_C).normalize(),
                 );
                 assert!(
                     (pdf - s.pdf).abs() <= 1e-3 * s.pdf,
@@ -137,7 +142,7 @@ mod tests {
             },
             |w| {
                 // Where the ray from the origin along w first hits the sphere (|p − c| = 1).
-                let c = Vec3::new(0.0, 0.0, 3.0);
+                let c = SPHERE_C;
                 let b = w.dot(c);
                 let disc = b * b - (c.length_squared() - 1.0);
                 // No hit, or the sphere lies behind the origin along w.

@@ -16,6 +16,7 @@ pub struct SphericalDomain;
 #[derive(Clone, Debug)]
 pub struct Chi2Test {
     res: (usize, usize),
+    sub: usize,
     n_samples: usize,
     seed: u64,
 }
@@ -62,7 +63,15 @@ impl Chi2Test {
     /// A test with `res = (n_cos_theta, n_phi)` bins and `n_samples` samples from `seed`.
     #[must_use]
     pub fn new(_domain: SphericalDomain, res: (usize, usize), n_samples: usize, seed: u64) -> Self {
-        Self { res, n_samples, seed }
+        Self { res, sub: 8, n_samples, seed }
+    }
+
+    /// Integrate the pdf over each cell on a `sub`×`sub` midpoint grid (default 8). Raise it
+    /// for densities with sharp edges that cut through cells (a sphere's silhouette).
+    #[must_use]
+    pub fn with_subdivisions(mut self, sub: usize) -> Self {
+        self.sub = sub.max(1);
+        self
     }
 
     fn bin(&self, w: Vec3) -> usize {
@@ -92,20 +101,20 @@ impl Chi2Test {
             }
         }
         // Expected counts: integrate the pdf over each cell with a fine midpoint rule.
-        const SUB: usize = 8;
+        let sub = self.sub;
         let mut expected = vec![0.0f64; nt * np];
-        let d_cos = 2.0 / (nt * SUB) as f64;
-        let d_phi = 2.0 * std::f64::consts::PI / (np * SUB) as f64;
+        let d_cos = 2.0 / (nt * sub) as f64;
+        let d_phi = 2.0 * std::f64::consts::PI / (np * sub) as f64;
         let mut integral = 0.0;
-        for i in 0..nt * SUB {
+        for i in 0..nt * sub {
             let cos_t = -1.0 + (i as f64 + 0.5) * d_cos;
             let sin_t = (1.0 - cos_t * cos_t).max(0.0).sqrt();
-            for j in 0..np * SUB {
+            for j in 0..np * sub {
                 let phi = (j as f64 + 0.5) * d_phi;
                 let w = Vec3::new((sin_t * phi.cos()) as f32, (sin_t * phi.sin()) as f32, cos_t as f32);
                 let p = f64::from(pdf(w)) * d_cos * d_phi;
                 integral += p;
-                expected[(i / SUB) * np + j / SUB] += p * self.n_samples as f64;
+                expected[(i / sub) * np + j / sub] += p * self.n_samples as f64;
             }
         }
         let (statistic, dof) = pooled_chi2(&observed, &expected);
