@@ -102,6 +102,12 @@ impl RoughDielectricBsdf {
         }
         let wo_up = if wo.z > 0.0 { wo } else { -wo };
         let (m, _) = self.sampling_distr(wo.z).sample(wo_up, u)?;
+        // D·cos sampling can pick a facet that `wo` sees from behind; refracting through it
+        // would reach directions whose half vector is another, front-facing facet, outside
+        // what `pdf` accounts for.
+        if wo_up.dot(m) <= 0.0 {
+            return None;
+        }
         let fr = fresnel_dielectric(wo.dot(m), self.eta);
         let (wi, flags, eta) = if uc <= fr.r {
             (reflect_m(wo, m), BsdfFlags::GLOSSY_REFLECTION, 1.0)
