@@ -4,6 +4,7 @@
 pub mod conventions;
 pub mod error;
 pub mod math;
+pub mod mitsuba;
 pub mod sampling;
 pub mod scene;
 pub mod shape;
