@@ -106,6 +106,7 @@ fn transform_ops_keep_document_order() {
                 <translate value="-0.5, -0.5 -0.5"/>
                 <rotate y="1" angle="90"/>
                 <scale value="3"/>
+                <scale value="8,8,8"/>
                 <matrix value="1 0 0 1  0 1 0 2  0 0 1 3  0 0 0 1"/>
                 <lookat origin="0, 0, 4" target="0 0 0"/>
             </transform>
@@ -119,6 +120,7 @@ fn transform_ops_keep_document_order() {
             {"translate": [-0.5, -0.5, -0.5]},
             {"rotate": {"axis": [0.0, 1.0, 0.0], "angle": 90.0}},
             {"scale": 3.0},
+            {"scale": [8.0, 8.0, 8.0]},
             {"matrix": [1.0, 0.0, 0.0, 1.0, 0.0, 1.0, 0.0, 2.0, 0.0, 0.0, 1.0, 3.0, 0.0, 0.0, 0.0, 1.0]},
             {"lookat": {"origin": [0.0, 0.0, 4.0], "target": [0.0, 0.0, 0.0], "up": [0.0, 1.0, 0.0]}}
         ])
