@@ -131,7 +131,7 @@ pub fn path_li(scene: &Scene, mut ray: Ray, t_max: f32, wl: &SampledWavelengths,
         specular_bounce = bs.flags.is_specular();
         prev_bsdf_pdf = bs.pdf;
         prev_ctx = LightSampleContext { p: hit.p, n: hit.ns };
-        if bs.flags.is_transmission() {
+        if bs.flags.contains(crate::bsdf::BsdfFlags::TRANSMISSION) {
             eta_scale *= bs.eta * bs.eta;
         }
         ray = Ray::new(offset_ray_origin(hit.p, hit.ng, wi_world), wi_world);

@@ -18,6 +18,7 @@ use crate::film::Filter;
 use crate::integrator::{IntegratorKind, IntegratorSettings};
 use crate::light::{AreaLight, ConstantLight, DirectionalLight, EnvMap, Light, PointLight, SpotLight};
 use crate::material::Material;
+use crate::texture::Texture;
 use crate::math::{Transform, Vec3};
 use crate::shape::{Disk, Rectangle, Shape, Sphere, TriangleMesh};
 use crate::spectrum::RgbKind;
@@ -425,7 +426,7 @@ impl Builder<'_> {
                 if let Some(i) = self.default_material {
                     return Ok(i);
                 }
-                let m = Material::default();
+                let m = Material::diffuse(Texture::from(0.5)).expect("the default diffuse is valid");
                 self.materials.push(m);
                 let i = (self.materials.len() - 1) as u32;
                 self.default_material = Some(i);
