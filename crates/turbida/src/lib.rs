@@ -3,6 +3,7 @@
 
 pub mod conventions;
 pub mod math;
-pub mod spectrum;
+pub mod phase;
 pub mod sampling;
 pub mod shape;
+pub mod spectrum;
