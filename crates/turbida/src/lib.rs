@@ -4,6 +4,6 @@
 pub mod conventions;
 pub mod math;
 pub mod phase;
+pub mod spectrum;
 pub mod sampling;
 pub mod shape;
-pub mod spectrum;
