@@ -325,6 +325,17 @@ mod tests {
     }
 
     #[test]
+    fn tabulated_coarse_table_is_sampled_linearly() {
+        // Three nodes, so each segment's linear slope is far above χ² resolution: a sampler
+        // that were piecewise constant within segments fails here.
+        let t = Tabulated::new(&[-1.0, 0.2, 1.0], &[0.1, 1.0, 3.0]).unwrap();
+        let f = PhaseFunction::Tabulated(Arc::new(t));
+        check_chi2(&f, RES_SMOOTH, "coarse table");
+        check_value_equals_pdf(&f, "coarse table");
+        check_quadrature(&f, Some(f64::from(f.mean_cosine())), "coarse table");
+    }
+
+    #[test]
     fn tabulated_rejects_bad_tables() {
         assert!(Tabulated::new(&[-1.0], &[1.0]).is_err());
         assert!(
