@@ -9,7 +9,7 @@ import miepython
 
 print("miepython", miepython.__version__)
 MUS = [1.0, 0.5, 0.0, -0.5, -1.0]
-for m, x in [(1.33, 0.1), (1.33, 1.0), (1.33, 10.0), (1.33, 100.0), (1.5 - 0.1j, 5.0)]:
+for m, x in [(1.33, 0.1), (1.33, 1.0), (1.33, 10.0), (1.33, 100.0), (1.33, 1000.0), (1.5 - 0.1j, 5.0)]:
     qext, qsca, qback, g = miepython.efficiencies_mx(m, x)
     s1, s2 = miepython.S1_S2(m, x, np.array(MUS), norm="wiscombe")
     print(f"m={m} x={x}: qext={qext:.9e} qsca={qsca:.9e} qback={qback:.9e} g={g:.9e}")

@@ -168,7 +168,10 @@ impl BulkMie {
 
 /// Integrate Mie spheres of relative index `m[i]` at wavelength `lambda_nm[i]` (ascending)
 /// over `distribution` with `n_radii` quadrature nodes, for `number_density` particles per m³;
-/// the phase function is tabulated on `n_angles` + 1 nodes of cos Θ.
+/// the phase function is tabulated on `n_angles` + 1 nodes of cos Θ. Non-absorbing spheres
+/// have sharp ripple structure in Q_sca(x): choose `n_radii` so that neighbouring nodes differ
+/// by Δx ≲ 0.1 (a fog lognormal r_g = 4 µm, σ_g = 1.5 at 550 nm needs ~2000), else σs and g
+/// are off by ~0.1 %.
 pub fn bulk_mie(
     distribution: &SizeDistribution,
     m: &[Complex64],
@@ -240,10 +243,13 @@ mod tests {
     use super::super::super::test_util::*;
     use super::*;
 
-    /// Relative tolerance against miepython (0.5 %).
-    const REL_TOL: f64 = 5e-3;
-    /// Radii in the quadrature of the fog tests.
-    const N_RADII: usize = 300;
+    /// Relative tolerance against the miepython quadrature: the brief asks 0.5 %; we agree to
+    /// 3e-5 (non-absorbing, where both quadratures only sample the ripple structure) and 2e-9
+    /// (absorbing), so the bound is tighter.
+    const REL_TOL: f64 = 1e-4;
+    /// Radii in the quadrature of the fog tests: non-absorbing spheres need Δx ≲ 0.1 between
+    /// nodes to average the ripple structure of Q_sca(x) (300 nodes are off by 0.2 % in g).
+    const N_RADII: usize = 2000;
     /// Angular nodes of the phase tables in the tests.
     const N_ANGLES: usize = 1024;
     /// Fog-like number density (1/m³): 100 droplets per cm³.

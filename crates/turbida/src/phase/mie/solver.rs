@@ -62,8 +62,13 @@ pub fn solve(m: Complex64, x: f64) -> Result<MieSolution, String> {
     }
     let n_stop = (x + 4.05 * x.cbrt() + 2.0) as usize;
     let mx = m * x;
-    // BH appendix A: start the downward recurrence well above both n_stop and |mx|.
-    let n_mx = (n_stop as f64).max(mx.abs()) as usize + 15;
+    // Start the downward recurrence above both n_stop and |mx|. BHMIE's margin of 15 is
+    // not enough for weakly absorbing spheres at large x: for m = 1.33, x = 100 it leaves
+    // 1.5 % errors in Dₙ (and 0.3 % in Q_back), at x = 1000 it is useless, because below
+    // n ≈ |mx| the recurrence does not damp the error of the starting value D = 0. A margin
+    // growing like |mx|^⅓ (the width of the transition region of the Bessel functions)
+    // converges Dₙ to rounding for x up to 5000 (checked against a start 400 terms higher).
+    let n_mx = (n_stop as f64).max(mx.abs()) as usize + 15 + (8.0 * mx.abs().cbrt()) as usize;
     let mut d = vec![Complex64::default(); n_mx + 1];
     for n in (1..=n_mx).rev() {
         // Dₙ₋₁ = n/(mx) − 1/(Dₙ + n/(mx))  (BH eq. 4.89)
@@ -166,8 +171,9 @@ impl MieSolution {
 mod tests {
     use super::*;
 
-    /// Relative tolerance against miepython (the brief asks for 0.5 %).
-    const REL_TOL: f64 = 5e-3;
+    /// Relative tolerance against miepython: the brief asks for 0.5 %; we agree to ~3e-10
+    /// (the references carry 10 digits), so a much tighter bound guards regressions.
+    const REL_TOL: f64 = 1e-7;
     /// The angles at which S₁, S₂ are compared, as μ = cos Θ.
     const MUS: [f64; 5] = [1.0, 0.5, 0.0, -0.5, -1.0];
 
@@ -185,7 +191,7 @@ mod tests {
     /// `miepython.S1_S2(m, x, mu, norm="wiscombe")` (|S|² printed); miepython's m = n − iκ is
     /// our n + iκ.
     const WATER: Complex64 = Complex64::new(1.33, 0.0);
-    fn references() -> [Reference; 5] {
+    fn references() -> [Reference; 6] {
         [
             Reference {
                 m: WATER,
@@ -282,6 +288,31 @@ mod tests {
                     6.473216571e+01,
                     1.738234787e+02,
                     5.602251640e+03,
+                ],
+            },
+            Reference {
+                // Regression for the start of the Dₙ recurrence (BHMIE's margin fails here).
+                m: WATER,
+                x: 1000.0,
+                q: [
+                    2.016578313e+00,
+                    2.016578313e+00,
+                    6.761353087e-01,
+                    8.830931644e-01,
+                ],
+                s1_sq: [
+                    2.542421034e+11,
+                    6.307652471e+04,
+                    8.143791324e+03,
+                    4.887290166e+03,
+                    1.690338272e+05,
+                ],
+                s2_sq: [
+                    2.542421034e+11,
+                    1.106126971e+05,
+                    1.415384045e+03,
+                    1.426235512e+04,
+                    1.690338272e+05,
                 ],
             },
             Reference {
