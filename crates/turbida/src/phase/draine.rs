@@ -41,7 +41,7 @@ impl Draine {
     pub fn alpha(&self) -> f32 {
         self.alpha
     }
-    fn norm(&self) -> f64 {
+    fn norm(self) -> f64 {
         let (g, a) = (f64::from(self.g), f64::from(self.alpha));
         1.0 + a * (1.0 + 2.0 * g * g) / 3.0
     }
@@ -57,7 +57,7 @@ impl Draine {
     /// ∫₋₁^μ t² HG(t) dt (HG as a density in t): with z² = 1 + g² − 2gt the integrand is a
     /// Laurent polynomial in z, G(z) = −a²/z − 2az + z³/3 with a = 1 + g², and the integral
     /// is (1 − g²)/(8g³)·(G(1 + g) − G(z)).
-    fn hg_second_moment_to(&self, mu: f64) -> f64 {
+    fn hg_second_moment_to(self, mu: f64) -> f64 {
         let g = f64::from(self.g);
         if g == 0.0 {
             return (mu * mu * mu + 1.0) / 6.0;
@@ -68,7 +68,7 @@ impl Draine {
         (1.0 - g * g) / (8.0 * g * g * g) * (big_g(1.0 + g) - big_g(z))
     }
     /// The CDF in μ: (F_HG(μ) + α·M₂(μ)) / (1 + α(1 + 2g²)/3).
-    fn cdf(&self, mu: f64) -> f64 {
+    fn cdf(self, mu: f64) -> f64 {
         (hg_cdf(f64::from(self.g), mu) + f64::from(self.alpha) * self.hg_second_moment_to(mu))
             / self.norm()
     }

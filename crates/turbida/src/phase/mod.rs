@@ -18,6 +18,9 @@
 //! and [`PhaseFunction::mean_cosine`] is g = ⟨cos Θ⟩ = −⟨dot(wo, wi)⟩. Tabulated data
 //! ([`Tabulated`]) is given against cos Θ too.
 
+// The docs write the papers' symbols (g_HG, w_D, S₁) as plain math, not as code.
+#![allow(clippy::doc_markdown)]
+
 mod cornette_shanks;
 mod draine;
 mod hg;

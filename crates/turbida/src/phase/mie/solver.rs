@@ -47,6 +47,8 @@ pub struct MieSolution {
 }
 
 /// Solve the Mie series for relative index `m` (BH sign, Im m ≥ 0) and size parameter `x`.
+// The series index n is the order in every formula; iterating `d` instead would hide it.
+#[allow(clippy::needless_range_loop)]
 pub fn solve(m: Complex64, x: f64) -> Result<MieSolution, String> {
     if !(x.is_finite() && x > 0.0 && x <= MAX_SIZE_PARAMETER) {
         return Err(format!(
@@ -70,10 +72,12 @@ pub fn solve(m: Complex64, x: f64) -> Result<MieSolution, String> {
     // converges Dₙ to rounding for x up to 5000 (checked against a start 400 terms higher).
     let n_mx = (n_stop as f64).max(mx.abs()) as usize + 15 + (8.0 * mx.abs().cbrt()) as usize;
     let mut d = vec![Complex64::default(); n_mx + 1];
-    for n in (1..=n_mx).rev() {
-        // Dₙ₋₁ = n/(mx) − 1/(Dₙ + n/(mx))  (BH eq. 4.89)
-        let n_mx_inv = n as f64 / mx;
-        d[n - 1] = n_mx_inv - 1.0 / (d[n] + n_mx_inv);
+    let mut d_n = Complex64::default();
+    for (k, d_k) in d[..n_mx].iter_mut().enumerate().rev() {
+        // Dₙ₋₁ = n/(mx) − 1/(Dₙ + n/(mx))  (BH eq. 4.89), with n = k + 1; D at n_mx is 0.
+        let n_over_mx = (k + 1) as f64 / mx;
+        d_n = n_over_mx - 1.0 / (d_n + n_over_mx);
+        *d_k = d_n;
     }
     // ψ₋₁ = cos x, ψ₀ = sin x, χ₋₁ = −sin x, χ₀ = cos x; ξₙ = ψₙ − iχₙ (BH appendix A).
     let (mut psi0, mut psi1) = (x.cos(), x.sin());
