@@ -3,6 +3,8 @@
 
 pub mod conventions;
 pub mod math;
-pub mod spectrum;
+pub mod medium;
 pub mod sampling;
 pub mod shape;
+pub mod spectrum;
+pub mod tracking;

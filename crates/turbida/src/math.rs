@@ -74,7 +74,11 @@ impl Frame {
     pub fn from_zx(n: Vec3, s: Vec3) -> Self {
         let s = (s - n * n.dot(s)).try_normalize();
         match s {
-            Some(s) => Self { s, t: n.cross(s), n },
+            Some(s) => Self {
+                s,
+                t: n.cross(s),
+                n,
+            },
             None => Self::from_z(n),
         }
     }
@@ -107,21 +111,33 @@ impl Default for Bounds3 {
 
 impl Bounds3 {
     /// The empty box (union identity).
-    pub const EMPTY: Self = Self { min: Vec3::splat(f32::INFINITY), max: Vec3::splat(f32::NEG_INFINITY) };
+    pub const EMPTY: Self = Self {
+        min: Vec3::splat(f32::INFINITY),
+        max: Vec3::splat(f32::NEG_INFINITY),
+    };
     /// Box from two corners.
     #[must_use]
     pub fn new(a: Vec3, b: Vec3) -> Self {
-        Self { min: a.min(b), max: a.max(b) }
+        Self {
+            min: a.min(b),
+            max: a.max(b),
+        }
     }
     /// Union with a point.
     #[must_use]
     pub fn with_point(self, p: Vec3) -> Self {
-        Self { min: self.min.min(p), max: self.max.max(p) }
+        Self {
+            min: self.min.min(p),
+            max: self.max.max(p),
+        }
     }
     /// Union with a box.
     #[must_use]
     pub fn union(self, b: Self) -> Self {
-        Self { min: self.min.min(b.min), max: self.max.max(b.max) }
+        Self {
+            min: self.min.min(b.min),
+            max: self.max.max(b.max),
+        }
     }
     /// Extent.
     #[must_use]
@@ -137,7 +153,11 @@ impl Bounds3 {
     #[must_use]
     pub fn surface_area(&self) -> f32 {
         let d = self.diagonal();
-        if d.x < 0.0 { 0.0 } else { 2.0 * (d.x * d.y + d.y * d.z + d.z * d.x) }
+        if d.x < 0.0 {
+            0.0
+        } else {
+            2.0 * (d.x * d.y + d.y * d.z + d.z * d.x)
+        }
     }
     /// Whether the box is empty.
     #[must_use]
@@ -148,7 +168,13 @@ impl Bounds3 {
     #[must_use]
     pub fn max_axis(&self) -> usize {
         let d = self.diagonal();
-        if d.x >= d.y && d.x >= d.z { 0 } else if d.y >= d.z { 1 } else { 2 }
+        if d.x >= d.y && d.x >= d.z {
+            0
+        } else if d.y >= d.z {
+            1
+        } else {
+            2
+        }
     }
     /// Whether `p` lies inside (closed box).
     #[must_use]
@@ -192,28 +218,43 @@ impl Default for Transform {
 
 impl Transform {
     /// Identity.
-    pub const IDENTITY: Self = Self { m: Mat4::IDENTITY, m_inv: Mat4::IDENTITY };
+    pub const IDENTITY: Self = Self {
+        m: Mat4::IDENTITY,
+        m_inv: Mat4::IDENTITY,
+    };
     /// From a matrix; `None` if singular.
     #[must_use]
     pub fn from_matrix(m: Mat4) -> Option<Self> {
         let det = m.determinant();
-        (det.is_finite() && det.abs() > 1e-12).then(|| Self { m, m_inv: m.inverse() })
+        (det.is_finite() && det.abs() > 1e-12).then(|| Self {
+            m,
+            m_inv: m.inverse(),
+        })
     }
     /// Translation.
     #[must_use]
     pub fn translate(v: Vec3) -> Self {
-        Self { m: Mat4::from_translation(v), m_inv: Mat4::from_translation(-v) }
+        Self {
+            m: Mat4::from_translation(v),
+            m_inv: Mat4::from_translation(-v),
+        }
     }
     /// Non-uniform scale (components must be non-zero).
     #[must_use]
     pub fn scale(s: Vec3) -> Self {
-        Self { m: Mat4::from_scale(s), m_inv: Mat4::from_scale(s.recip()) }
+        Self {
+            m: Mat4::from_scale(s),
+            m_inv: Mat4::from_scale(s.recip()),
+        }
     }
     /// Rotation by `angle_deg` degrees about `axis` (right-handed, as Mitsuba and pbrt).
     #[must_use]
     pub fn rotate(axis: Vec3, angle_deg: f32) -> Self {
         let m = Mat4::from_axis_angle(axis.normalize(), angle_deg.to_radians());
-        Self { m, m_inv: m.transpose() }
+        Self {
+            m,
+            m_inv: m.transpose(),
+        }
     }
     /// Camera-to-world "look at" transform as Mitsuba defines it: local +z looks from
     /// `origin` towards `target`, local +y is `up` (orthogonalised), local +x = up × dir.
@@ -222,18 +263,29 @@ impl Transform {
         let dir = (target - origin).try_normalize()?;
         let left = up.normalize_or_zero().cross(dir).try_normalize()?;
         let new_up = dir.cross(left);
-        let m = Mat4::from_cols(left.extend(0.0), new_up.extend(0.0), dir.extend(0.0), origin.extend(1.0));
+        let m = Mat4::from_cols(
+            left.extend(0.0),
+            new_up.extend(0.0),
+            dir.extend(0.0),
+            origin.extend(1.0),
+        );
         Self::from_matrix(m)
     }
     /// `self ∘ other`: apply `other` first.
     #[must_use]
     pub fn compose(&self, other: &Self) -> Self {
-        Self { m: self.m * other.m, m_inv: other.m_inv * self.m_inv }
+        Self {
+            m: self.m * other.m,
+            m_inv: other.m_inv * self.m_inv,
+        }
     }
     /// The inverse transform.
     #[must_use]
     pub fn inverse(&self) -> Self {
-        Self { m: self.m_inv, m_inv: self.m }
+        Self {
+            m: self.m_inv,
+            m_inv: self.m,
+        }
     }
     /// Transform a point.
     #[must_use]
@@ -313,7 +365,11 @@ pub fn safe_sqrt(x: f32) -> f32 {
 /// Spherical direction from (sinθ, cosθ, φ), z up.
 #[must_use]
 pub fn spherical_direction(sin_theta: f32, cos_theta: f32, phi: f32) -> Vec3 {
-    Vec3::new(sin_theta.clamp(-1.0, 1.0) * phi.cos(), sin_theta.clamp(-1.0, 1.0) * phi.sin(), cos_theta.clamp(-1.0, 1.0))
+    Vec3::new(
+        sin_theta.clamp(-1.0, 1.0) * phi.cos(),
+        sin_theta.clamp(-1.0, 1.0) * phi.sin(),
+        cos_theta.clamp(-1.0, 1.0),
+    )
 }
 
 #[cfg(test)]
@@ -322,7 +378,12 @@ mod tests {
 
     #[test]
     fn frame_is_orthonormal() {
-        for n in [Vec3::Z, -Vec3::Z, Vec3::X, Vec3::new(0.3, -0.4, 0.866).normalize()] {
+        for n in [
+            Vec3::Z,
+            -Vec3::Z,
+            Vec3::X,
+            Vec3::new(0.3, -0.4, 0.866).normalize(),
+        ] {
             let f = Frame::from_z(n);
             assert!(f.s.dot(f.t).abs() < 1e-6 && f.s.dot(f.n).abs() < 1e-6);
             assert!((f.s.length() - 1.0).abs() < 1e-6);
@@ -333,7 +394,8 @@ mod tests {
 
     #[test]
     fn look_at_points_z_at_target() {
-        let t = Transform::look_at(Vec3::new(0.0, 0.5, 4.0), Vec3::new(0.0, -0.5, 0.0), Vec3::Y).unwrap();
+        let t = Transform::look_at(Vec3::new(0.0, 0.5, 4.0), Vec3::new(0.0, -0.5, 0.0), Vec3::Y)
+            .unwrap();
         let d = t.vector(Vec3::Z);
         let expect = (Vec3::new(0.0, -0.5, 0.0) - Vec3::new(0.0, 0.5, 4.0)).normalize();
         assert!((d - expect).length() < 1e-6);

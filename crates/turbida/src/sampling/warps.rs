@@ -146,7 +146,10 @@ mod tests {
     #[test]
     fn chi2_cosine_hemisphere() {
         let t = Chi2Test::new(SphericalDomain, RES, N_SAMPLES, SEED);
-        let r = t.run(|u| Some(sample_cosine_hemisphere(u)), |w| cosine_hemisphere_pdf(w.z));
+        let r = t.run(
+            |u| Some(sample_cosine_hemisphere(u)),
+            |w| cosine_hemisphere_pdf(w.z),
+        );
         r.assert_pass(ALPHA, "cosine hemisphere");
     }
 
@@ -165,7 +168,13 @@ mod tests {
         let t = Chi2Test::new(SphericalDomain, RES, N_SAMPLES, SEED);
         let r = t.run(
             |u| Some(sample_uniform_cone(u, cos_max)),
-            |w| if w.z >= cos_max { uniform_cone_pdf(cos_max) } else { 0.0 },
+            |w| {
+                if w.z >= cos_max {
+                    uniform_cone_pdf(cos_max)
+                } else {
+                    0.0
+                }
+            },
         );
         r.assert_pass(ALPHA, "uniform cone");
     }
@@ -176,7 +185,10 @@ mod tests {
         let n = 100_000;
         let mut m = [0.0f64; 3];
         for i in 0..n {
-            let u = Vec2::new((i as f32 + 0.5) / n as f32, ((i * 7919) % n) as f32 / n as f32);
+            let u = Vec2::new(
+                (i as f32 + 0.5) / n as f32,
+                ((i * 7919) % n) as f32 / n as f32,
+            );
             let b = sample_uniform_triangle(u);
             for k in 0..3 {
                 assert!((-1e-6..=1.0 + 1e-6).contains(&b[k]));

@@ -73,7 +73,12 @@ impl Shape {
     /// Uniform point by area; pdf = 1/area. `uc` picks the primitive.
     #[must_use]
     pub fn sample_area(&self, _u: Vec2, _uc: f32) -> ShapeSample {
-        ShapeSample { p: Vec3::ZERO, n: Vec3::Z, uv: Vec2::ZERO, pdf: 0.0 }
+        ShapeSample {
+            p: Vec3::ZERO,
+            n: Vec3::Z,
+            uv: Vec2::ZERO,
+            pdf: 0.0,
+        }
     }
     /// Point sampled as seen from `ref_p`, pdf per steradian (spheres sample their visible cone).
     #[must_use]

@@ -59,8 +59,16 @@ impl Spectrum {
     #[must_use]
     pub fn from_rgb(rgb: [f32; 3], kind: RgbKind) -> Self {
         let m = rgb.iter().sum::<f32>() / 3.0;
-        let m = if kind == RgbKind::Albedo { m.clamp(0.0, 1.0) } else { m.max(0.0) };
-        Self::Rgb { scale: m, coeffs: [0.0, 0.0, 1e3], illuminant: kind == RgbKind::Illuminant }
+        let m = if kind == RgbKind::Albedo {
+            m.clamp(0.0, 1.0)
+        } else {
+            m.max(0.0)
+        };
+        Self::Rgb {
+            scale: m,
+            coeffs: [0.0, 0.0, 1e3],
+            illuminant: kind == RgbKind::Illuminant,
+        }
     }
     /// Value at one wavelength. STUB.
     #[must_use]

@@ -1,6 +1,8 @@
 //! Point-sampled spectra: the values of a spectral quantity at the path's 4 wavelengths.
 
-use std::ops::{Add, AddAssign, Div, DivAssign, Index, IndexMut, Mul, MulAssign, Neg, Sub, SubAssign};
+use std::ops::{
+    Add, AddAssign, Div, DivAssign, Index, IndexMut, Mul, MulAssign, Neg, Sub, SubAssign,
+};
 
 /// Number of wavelengths carried by every camera path (hero wavelength + 3 rotations).
 pub const N_SPECTRUM_SAMPLES: usize = 4;

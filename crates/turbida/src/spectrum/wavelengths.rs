@@ -51,7 +51,10 @@ impl SampledWavelengths {
     /// Fixed wavelengths with unit pdf (for tests and tabulation).
     #[must_use]
     pub fn fixed(lambda: [f32; N_SPECTRUM_SAMPLES]) -> Self {
-        Self { lambda, pdf: [1.0; N_SPECTRUM_SAMPLES] }
+        Self {
+            lambda,
+            pdf: [1.0; N_SPECTRUM_SAMPLES],
+        }
     }
     /// Keep only the hero wavelength: used where the path's direction depends on λ
     /// (dispersion, or a chromatic medium sampled without spectral MIS).
@@ -82,7 +85,11 @@ mod tests {
     fn visible_pdf_integrates_to_one() {
         let h = (LAMBDA_MAX - LAMBDA_MIN) as f64 / N_QUAD as f64;
         let s: f64 = (0..N_QUAD)
-            .map(|i| f64::from(visible_wavelengths_pdf(LAMBDA_MIN + (i as f64 + 0.5) as f32 * h as f32)) * h)
+            .map(|i| {
+                f64::from(visible_wavelengths_pdf(
+                    LAMBDA_MIN + (i as f64 + 0.5) as f32 * h as f32,
+                )) * h
+            })
             .sum();
         assert!((s - 1.0).abs() < 2e-3, "∫pdf = {s}");
     }
@@ -94,7 +101,9 @@ mod tests {
             let l = sample_visible_wavelengths(u);
             let n = 20_000;
             let h = (l - LAMBDA_MIN) / n as f32;
-            let cdf: f32 = (0..n).map(|i| visible_wavelengths_pdf(LAMBDA_MIN + (i as f32 + 0.5) * h) * h).sum();
+            let cdf: f32 = (0..n)
+                .map(|i| visible_wavelengths_pdf(LAMBDA_MIN + (i as f32 + 0.5) * h) * h)
+                .sum();
             assert!((cdf - u).abs() < 2e-3, "u={u} cdf={cdf}");
         }
     }

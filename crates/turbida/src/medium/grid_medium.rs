@@ -1,0 +1,326 @@
+//! Grid medium: σt from a density grid (times a σt spectrum) or from an RGB σt grid, albedo
+//! constant or from a grid, optional emission (Mitsuba 3 `heterogeneous` + `gridvolume`,
+//! pbrt-v4 `uniformgrid` / `rgbgrid`).
+//!
+//! Parameters ([`GridMediumDesc`]):
+//! * `sigma_t`: [`GridSigmaT::Density`] σt = scale·density(p)·sigma_t(λ), or
+//!   [`GridSigmaT::Rgb`] σt = scale·upsample_unbounded(rgb(p))(λ) — Mitsuba's
+//!   `hetero_spectral_sigmat` (a 3-channel `.vol` used as σt);
+//! * `albedo`: constant spectrum, grey grid, or RGB grid (upsampled per voxel with
+//!   `RgbKind::Albedo`); σs = albedo·σt, σa = σt − σs;
+//! * `scale` (default 1), `filter` (trilinear), `emission`, `outside` (clamp, as Mitsuba);
+//! * `render_from_medium` (Mitsuba `to_world`) and `bounds`: the medium-space box mapped to
+//!   the grids' unit cube — [0,1]³ by default, the file's bbox with Mitsuba's `use_grid_bbox`;
+//! * `majorant_res` (16³).
+//!
+//! All grids of one medium share the unit-cube domain but may differ in resolution.
+
+use super::emission::Emission;
+use super::grid::{Filter, RgbGrid, VoxelGrid};
+use super::majorant::{DEFAULT_MAJORANT_RES, MajorantGrid};
+use super::vol_file::VolData;
+use super::{
+    MajorantIter, MajorantSegment, MediumProperties, validate_non_negative, validate_spectrum,
+};
+use crate::math::{Bounds3, Ray, Transform};
+use crate::spectrum::{RgbKind, SampledSpectrum, SampledWavelengths, Spectrum};
+use glam::Vec3;
+
+/// Where σt comes from.
+#[derive(Clone, Debug, PartialEq)]
+pub enum GridSigmaT {
+    /// σt = scale·density·sigma_t(λ).
+    Density {
+        /// The density grid.
+        density: VoxelGrid,
+        /// σt per unit density.
+        sigma_t: Spectrum,
+    },
+    /// σt = scale·(RGB per voxel, upsampled with `RgbKind::Unbounded`).
+    Rgb(RgbGrid),
+}
+
+impl GridSigmaT {
+    /// From a `.vol` grid: 1 channel → density times `sigma_t`; 3 channels → RGB σt
+    /// (`sigma_t` ignored, as Mitsuba's spectral variants). `name` names the file in errors.
+    pub fn from_vol(vol: &VolData, sigma_t: Spectrum, name: &str) -> Result<Self, String> {
+        match vol.channels {
+            1 => Ok(Self::Density {
+                density: VoxelGrid::new(name, vol.res, vol.data.clone())?,
+                sigma_t,
+            }),
+            3 => Ok(Self::Rgb(RgbGrid::from_rgb(
+                name,
+                vol.res,
+                &vol.data,
+                RgbKind::Unbounded,
+            )?)),
+            c => Err(format!(
+                "{name}: a sigma_t grid needs 1 or 3 channels, got {c}"
+            )),
+        }
+    }
+}
+
+/// Where the single-scattering albedo comes from.
+#[derive(Clone, Debug, PartialEq)]
+pub enum GridAlbedo {
+    /// The same albedo everywhere.
+    Constant(Spectrum),
+    /// Grey albedo per voxel, values in [0, 1].
+    Scalar(VoxelGrid),
+    /// RGB albedo per voxel, upsampled with `RgbKind::Albedo`.
+    Rgb(RgbGrid),
+}
+
+impl GridAlbedo {
+    /// From a `.vol` grid: 1 channel → grey, 3 channels → RGB.
+    pub fn from_vol(vol: &VolData, name: &str) -> Result<Self, String> {
+        match vol.channels {
+            1 => Ok(Self::Scalar(VoxelGrid::new(
+                name,
+                vol.res,
+                vol.data.clone(),
+            )?)),
+            3 => Ok(Self::Rgb(RgbGrid::from_rgb(
+                name,
+                vol.res,
+                &vol.data,
+                RgbKind::Albedo,
+            )?)),
+            c => Err(format!(
+                "{name}: an albedo grid needs 1 or 3 channels, got {c}"
+            )),
+        }
+    }
+}
+
+/// What a grid medium is outside its `bounds`.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Default)]
+pub enum OutsideBounds {
+    /// The edge voxels extend to infinity (Mitsuba `wrap_mode = clamp`: its test scenes'
+    /// container cube sticks out of the grid, and those parts see the clamped edge values).
+    #[default]
+    Clamp,
+    /// σt = 0 outside (pbrt-v4).
+    Vacuum,
+}
+
+/// Everything needed to build a [`GridMedium`].
+#[derive(Clone, Debug, PartialEq)]
+pub struct GridMediumDesc {
+    /// σt source.
+    pub sigma_t: GridSigmaT,
+    /// Albedo source.
+    pub albedo: GridAlbedo,
+    /// Multiplies σt (Mitsuba `scale`).
+    pub scale: f32,
+    /// Emitted radiance.
+    pub emission: Emission,
+    /// Reconstruction filter of every grid.
+    pub filter: Filter,
+    /// Behaviour outside `bounds`.
+    pub outside: OutsideBounds,
+    /// Medium space → render space (Mitsuba `to_world`).
+    pub render_from_medium: Transform,
+    /// Medium-space box mapped to the grids' unit cube.
+    pub bounds: Bounds3,
+    /// Resolution of the majorant grid.
+    pub majorant_res: [usize; 3],
+}
+
+impl GridMediumDesc {
+    /// Defaults: scale 1, no emission, trilinear, clamp, identity, unit cube, 16³ majorants.
+    #[must_use]
+    pub fn new(sigma_t: GridSigmaT, albedo: GridAlbedo) -> Self {
+        Self {
+            sigma_t,
+            albedo,
+            scale: 1.0,
+            emission: Emission::None,
+            filter: Filter::Trilinear,
+            outside: OutsideBounds::Clamp,
+            render_from_medium: Transform::IDENTITY,
+            bounds: Bounds3::new(Vec3::ZERO, Vec3::ONE),
+            majorant_res: DEFAULT_MAJORANT_RES,
+        }
+    }
+}
+
+/// A heterogeneous medium defined by voxel grids.
+#[derive(Clone, Debug, PartialEq)]
+pub struct GridMedium {
+    desc: GridMediumDesc,
+    medium_from_render: Transform,
+    majorant: MajorantGrid,
+}
+
+impl GridMedium {
+    /// Validates `desc` and builds the majorant grid.
+    pub fn new(desc: GridMediumDesc) -> Result<Self, String> {
+        validate_non_negative("grid medium scale", desc.scale)?;
+        if desc.bounds.is_empty() || !(desc.bounds.diagonal().min_element() > 0.0) {
+            return Err(format!(
+                "grid medium bounds: expected a box of positive extent, got {:?}",
+                desc.bounds
+            ));
+        }
+        match &desc.sigma_t {
+            GridSigmaT::Density { sigma_t, .. } => {
+                validate_spectrum("grid medium sigma_t", sigma_t)?
+            }
+            GridSigmaT::Rgb(_) => {}
+        }
+        match &desc.albedo {
+            GridAlbedo::Constant(a) => {
+                validate_spectrum("grid medium albedo", a)?;
+                if a.max_value() > 1.0 + 1e-4 {
+                    return Err(format!(
+                        "grid medium albedo: expected values in [0, 1], max {}",
+                        a.max_value()
+                    ));
+                }
+            }
+            GridAlbedo::Scalar(g) => {
+                if g.max_value() > 1.0 + 1e-4 {
+                    return Err(format!(
+                        "grid medium albedo grid: expected values in [0, 1], max {}",
+                        g.max_value()
+                    ));
+                }
+            }
+            GridAlbedo::Rgb(_) => {}
+        }
+        let majorant = match &desc.sigma_t {
+            GridSigmaT::Density { density, .. } => {
+                MajorantGrid::from_voxels(density, desc.majorant_res)?
+            }
+            // Bound every wavelength: the per-voxel spectral maxima (`Spectrum::max_value`).
+            GridSigmaT::Rgb(rgb) => MajorantGrid::from_voxels(rgb.max_grid(), desc.majorant_res)?,
+        };
+        let medium_from_render = desc.render_from_medium.inverse();
+        Ok(Self {
+            desc,
+            medium_from_render,
+            majorant,
+        })
+    }
+    /// The description it was built from.
+    #[must_use]
+    pub fn desc(&self) -> &GridMediumDesc {
+        &self.desc
+    }
+    /// The majorant grid (in units of density, or of the RGB σt's spectral maximum).
+    #[must_use]
+    pub fn majorant_grid(&self) -> &MajorantGrid {
+        &self.majorant
+    }
+    /// Whether the medium emits.
+    #[must_use]
+    pub fn is_emissive(&self) -> bool {
+        self.desc.emission.is_emissive()
+    }
+    /// Heap bytes of all grids plus the majorant grid.
+    #[must_use]
+    pub fn heap_bytes(&self) -> usize {
+        let s = match &self.desc.sigma_t {
+            GridSigmaT::Density { density, .. } => density.heap_bytes(),
+            GridSigmaT::Rgb(g) => g.heap_bytes(),
+        };
+        let a = match &self.desc.albedo {
+            GridAlbedo::Constant(_) => 0,
+            GridAlbedo::Scalar(g) => g.heap_bytes(),
+            GridAlbedo::Rgb(g) => g.heap_bytes(),
+        };
+        s + a + self.desc.emission.heap_bytes() + self.majorant.heap_bytes()
+    }
+    /// σt per unit density, or 1 for an RGB σt grid (whose values already carry the colour).
+    fn sigma_t_unit(&self, wl: &SampledWavelengths) -> SampledSpectrum {
+        match &self.desc.sigma_t {
+            GridSigmaT::Density { sigma_t, .. } => self.desc.scale * sigma_t.sample(wl),
+            GridSigmaT::Rgb(_) => SampledSpectrum::splat(self.desc.scale),
+        }
+    }
+    /// σt at unit-cube point `u`.
+    fn sigma_t_at(&self, u: Vec3, wl: &SampledWavelengths) -> SampledSpectrum {
+        let f = self.desc.filter;
+        match &self.desc.sigma_t {
+            GridSigmaT::Density { density, .. } => density.lookup(u, f) * self.sigma_t_unit(wl),
+            GridSigmaT::Rgb(g) => self.desc.scale * g.lookup(u, wl, f),
+        }
+    }
+    /// Medium-space point → unit cube of the grids.
+    fn to_unit(&self, p: Vec3) -> Vec3 {
+        (p - self.desc.bounds.min) / self.desc.bounds.diagonal()
+    }
+    /// The coefficients at render-space point `p`.
+    #[must_use]
+    pub fn sample_point(&self, p: Vec3, wl: &SampledWavelengths) -> MediumProperties {
+        let p = self.medium_from_render.point(p);
+        if self.desc.outside == OutsideBounds::Vacuum && !self.desc.bounds.contains(p) {
+            return MediumProperties::default();
+        }
+        let u = self.to_unit(p);
+        let f = self.desc.filter;
+        let sigma_t = self.sigma_t_at(u, wl);
+        let albedo = match &self.desc.albedo {
+            GridAlbedo::Constant(a) => a.sample(wl),
+            GridAlbedo::Scalar(g) => SampledSpectrum::splat(g.lookup(u, f)),
+            GridAlbedo::Rgb(g) => g.lookup(u, wl, f),
+        };
+        let sigma_s = albedo * sigma_t;
+        let sigma_a = (sigma_t - sigma_s).clamp_zero();
+        MediumProperties {
+            sigma_a,
+            sigma_s,
+            le: self.desc.emission.le(u, wl, f),
+        }
+    }
+    /// DDA segments inside `bounds`; with [`OutsideBounds::Clamp`] also segments outside.
+    #[must_use]
+    pub fn majorants(&self, ray: &Ray, t_max: f32, wl: &SampledWavelengths) -> MajorantIter<'_> {
+        let ray_m = Ray::new(
+            self.medium_from_render.point(ray.o),
+            self.medium_from_render.vector(ray.d),
+        );
+        // Majorants per unit of t: per scene unit times |d| in render space.
+        let unit = self.sigma_t_unit(wl) * ray.d.length();
+        // The majorant grid lives on the unit cube; map the ray there (t is unchanged).
+        let b = self.desc.bounds;
+        let ray_u = Ray::new(self.to_unit(ray_m.o), ray_m.d / b.diagonal());
+        let dda = self.majorant.dda(&ray_u, t_max, unit);
+        if self.desc.outside == OutsideBounds::Vacuum {
+            return MajorantIter::Dda(dda);
+        }
+        let (t0, t1) = dda.dda_range();
+        let inside = t0 < t1;
+        // Outside the box a clamped lookup reads boundary voxels, bounded by the global max.
+        // Once every moving coordinate has left through its far side (t ≥ t_star) the
+        // clamped point is fixed, so σt is constant and its exact value is the majorant
+        // there: no endless null collisions on an infinite ray.
+        let mut t_star = 0.0_f32;
+        let mut u_star = ray_u.at(0.0);
+        for a in 0..3 {
+            if ray_u.d[a] != 0.0 {
+                let far = if ray_u.d[a] > 0.0 { 1.0 } else { 0.0 };
+                t_star = t_star.max((far - ray_u.o[a]) / ray_u.d[a]);
+                u_star[a] = far;
+            }
+        }
+        let global = self.majorant.global_max() * unit;
+        let seg = |t_min: f32, t_max: f32, sigma_maj| {
+            (t_min < t_max).then_some(MajorantSegment {
+                t_min,
+                t_max,
+                sigma_maj,
+            })
+        };
+        let head = if inside { seg(0.0, t0, global) } else { None };
+        let t_far = if inside { t1 } else { 0.0 };
+        let t_const = t_star.max(t_far).min(t_max);
+        // Pad by a relative 1e-5: the interpolation weights along the ray differ by ulps.
+        let exact = self.sigma_t_at(u_star, wl) * ray.d.length() * (1.0 + 1e-5);
+        let tail = [seg(t_far, t_const, global), seg(t_const, t_max, exact)];
+        MajorantIter::Dda(dda.with_outside(head, tail))
+    }
+}

@@ -1,0 +1,239 @@
+//! Coarse majorant grid and its 3D-DDA traversal (pbrt-v4 `MajorantGrid`,
+//! `DDAMajorantIterator`; Amanatides & Woo 1987).
+//!
+//! Each cell stores an upper bound of the (unscaled) density over the cell; a ray yields one
+//! [`MajorantSegment`] per cell it crosses, with σ_maj = (per-medium multiplier) · cell value.
+
+use super::MajorantSegment;
+use super::grid::VoxelGrid;
+use crate::math::{Bounds3, Ray};
+use crate::spectrum::SampledSpectrum;
+use glam::Vec3;
+
+/// Default majorant resolution, as pbrt-v4 (`MajorantGrid` 16³).
+pub const DEFAULT_MAJORANT_RES: [usize; 3] = [16, 16, 16];
+
+/// Upper bounds of a density over the cells of a regular grid on `bounds` (medium space).
+#[derive(Clone, Debug, PartialEq)]
+pub struct MajorantGrid {
+    res: [usize; 3],
+    bounds: Bounds3,
+    values: Vec<f32>,
+}
+
+impl MajorantGrid {
+    /// Cell bounds from a function giving a conservative maximum over a medium-space box.
+    pub fn from_cell_bound(
+        res: [usize; 3],
+        bounds: Bounds3,
+        cell_max: impl Fn(Bounds3) -> f32,
+    ) -> Result<Self, String> {
+        if res.contains(&0) {
+            return Err(format!(
+                "majorant grid: every dimension must be >= 1, got {res:?}"
+            ));
+        }
+        if bounds.is_empty() || !(bounds.diagonal().min_element() > 0.0) {
+            return Err(format!(
+                "majorant grid: bounds must have positive extent, got {bounds:?}"
+            ));
+        }
+        let r = Vec3::new(res[0] as f32, res[1] as f32, res[2] as f32);
+        let mut values = Vec::with_capacity(res.iter().product());
+        for z in 0..res[2] {
+            for y in 0..res[1] {
+                for x in 0..res[0] {
+                    let c = Vec3::new(x as f32, y as f32, z as f32);
+                    let lo = bounds.min + bounds.diagonal() * c / r;
+                    let hi = bounds.min + bounds.diagonal() * (c + 1.0) / r;
+                    values.push(cell_max(Bounds3::new(lo, hi)).max(0.0));
+                }
+            }
+        }
+        Ok(Self {
+            res,
+            bounds,
+            values,
+        })
+    }
+    /// The majorant grid of a voxel grid on the unit cube as the trilinear (or nearest)
+    /// lookup of [`VoxelGrid::lookup`] reconstructs it: each cell takes the max over every
+    /// voxel whose value can reach the cell, i.e. voxels `floor(lo·res − ½) ..= floor(hi·res −
+    /// ½) + 1` (clamped). That covers both filters, so the bound is exact up to the ±1 voxel
+    /// ring, and trilinear weights are convex, so no interpolated value exceeds it.
+    pub fn from_voxels(grid: &VoxelGrid, res: [usize; 3]) -> Result<Self, String> {
+        let unit = Bounds3::new(Vec3::ZERO, Vec3::ONE);
+        Self::from_cell_bound(res, unit, |b| grid.max_over(b))
+    }
+    /// Resolution.
+    #[must_use]
+    pub fn res(&self) -> [usize; 3] {
+        self.res
+    }
+    /// The medium-space box the grid covers.
+    #[must_use]
+    pub fn bounds(&self) -> Bounds3 {
+        self.bounds
+    }
+    /// Bound of cell (x, y, z).
+    #[must_use]
+    pub fn cell(&self, x: usize, y: usize, z: usize) -> f32 {
+        self.values[(z * self.res[1] + y) * self.res[0] + x]
+    }
+    /// Bound of the cell containing medium-space `p` (clamped to the grid).
+    #[must_use]
+    pub fn lookup(&self, p: Vec3) -> f32 {
+        let u = (p - self.bounds.min) / self.bounds.diagonal();
+        let i = |a: usize| {
+            ((u[a] * self.res[a] as f32).floor() as i64).clamp(0, self.res[a] as i64 - 1)
+        };
+        self.cell(i(0) as usize, i(1) as usize, i(2) as usize)
+    }
+    /// Largest cell bound.
+    #[must_use]
+    pub fn global_max(&self) -> f32 {
+        self.values.iter().copied().fold(0.0, f32::max)
+    }
+    /// Heap bytes held.
+    #[must_use]
+    pub fn heap_bytes(&self) -> usize {
+        self.values.capacity() * std::mem::size_of::<f32>()
+    }
+    /// A DDA through the grid for a medium-space `ray` over `[0, t_max]`, with segment
+    /// majorants `sigma_t · cell`. Empty if the ray misses the bounds.
+    #[must_use]
+    pub fn dda(&self, ray: &Ray, t_max: f32, sigma_t: SampledSpectrum) -> DdaIter<'_> {
+        DdaIter::new(self, ray, t_max, sigma_t)
+    }
+}
+
+/// 3D-DDA over a [`MajorantGrid`], optionally preceded by one segment (`head`) and followed by
+/// up to two (`tail`) for the parts of the ray outside the grid (clamped grids).
+#[derive(Clone, Debug)]
+pub struct DdaIter<'a> {
+    grid: &'a MajorantGrid,
+    sigma_t: SampledSpectrum,
+    t_min: f32,
+    t_max: f32,
+    next_crossing: [f32; 3],
+    delta_t: [f32; 3],
+    step: [i32; 3],
+    voxel_limit: [i32; 3],
+    voxel: [i32; 3],
+    head: Option<MajorantSegment>,
+    tail: [Option<MajorantSegment>; 2],
+}
+
+impl<'a> DdaIter<'a> {
+    /// Set up the traversal (pbrt-v4 `DDAMajorantIterator` constructor).
+    fn new(grid: &'a MajorantGrid, ray: &Ray, t_max: f32, sigma_t: SampledSpectrum) -> Self {
+        let mut it = Self {
+            grid,
+            sigma_t,
+            t_min: 0.0,
+            t_max: 0.0,
+            next_crossing: [0.0; 3],
+            delta_t: [0.0; 3],
+            step: [0; 3],
+            voxel_limit: [0; 3],
+            voxel: [0; 3],
+            head: None,
+            tail: [None, None],
+        };
+        let Some((t0, t1)) = grid.bounds.intersect(ray.o, ray.d.recip(), t_max) else {
+            return it;
+        };
+        // The slab test pads t1 by a few ulps for robustness; never pass the caller's t_max.
+        let t1 = t1.min(t_max);
+        it.t_min = t0;
+        it.t_max = t1;
+        // Work in grid space [0,1]³, where t is unchanged.
+        let diag = grid.bounds.diagonal();
+        let o = (ray.o - grid.bounds.min) / diag;
+        let d = ray.d / diag;
+        let p = o + d * t0;
+        for a in 0..3 {
+            let n = grid.res[a] as i32;
+            // −0 would take the negative branch and divide into −∞.
+            let da = if d[a] == 0.0 { 0.0 } else { d[a] };
+            it.voxel[a] = ((p[a] * n as f32) as i32).clamp(0, n - 1);
+            it.delta_t[a] = 1.0 / (da.abs() * n as f32);
+            if da >= 0.0 {
+                let next = (it.voxel[a] + 1) as f32 / n as f32;
+                it.next_crossing[a] = if da == 0.0 {
+                    f32::INFINITY
+                } else {
+                    t0 + (next - p[a]) / da
+                };
+                it.step[a] = 1;
+                it.voxel_limit[a] = n;
+            } else {
+                let next = it.voxel[a] as f32 / n as f32;
+                it.next_crossing[a] = t0 + (next - p[a]) / da;
+                it.step[a] = -1;
+                it.voxel_limit[a] = -1;
+            }
+        }
+        it
+    }
+    /// Adds segments before and after the DDA (their order must tile with the DDA's).
+    #[must_use]
+    pub(crate) fn with_outside(
+        mut self,
+        head: Option<MajorantSegment>,
+        tail: [Option<MajorantSegment>; 2],
+    ) -> Self {
+        self.head = head;
+        self.tail = tail;
+        self
+    }
+    /// The parametric interval the DDA itself covers (`t0 >= t1` when it is empty).
+    #[must_use]
+    pub(crate) fn dda_range(&self) -> (f32, f32) {
+        (self.t_min, self.t_max)
+    }
+    /// The next cell's segment, or `None` once the DDA has left the grid.
+    fn next_cell(&mut self) -> Option<MajorantSegment> {
+        if self.t_min >= self.t_max {
+            return None;
+        }
+        // Which axis is crossed first: index a table with the three pairwise comparisons.
+        let n = &self.next_crossing;
+        let bits = (usize::from(n[0] < n[1]) << 2)
+            + (usize::from(n[0] < n[2]) << 1)
+            + usize::from(n[1] < n[2]);
+        const CMP_TO_AXIS: [usize; 8] = [2, 1, 2, 1, 2, 2, 0, 0];
+        let axis = CMP_TO_AXIS[bits];
+        let t_exit = self.t_max.min(n[axis]);
+        let [x, y, z] = self.voxel.map(|v| v as usize);
+        let sigma_maj = self.sigma_t * self.grid.cell(x, y, z);
+        let seg = MajorantSegment {
+            t_min: self.t_min,
+            t_max: t_exit,
+            sigma_maj,
+        };
+        self.t_min = t_exit;
+        if self.next_crossing[axis] > self.t_max {
+            self.t_min = self.t_max;
+        }
+        self.voxel[axis] += self.step[axis];
+        if self.voxel[axis] == self.voxel_limit[axis] {
+            self.t_min = self.t_max;
+        }
+        self.next_crossing[axis] += self.delta_t[axis];
+        Some(seg)
+    }
+}
+
+impl Iterator for DdaIter<'_> {
+    type Item = MajorantSegment;
+    fn next(&mut self) -> Option<MajorantSegment> {
+        if let Some(h) = self.head.take() {
+            return Some(h);
+        }
+        if let Some(s) = self.next_cell() {
+            return Some(s);
+        }
+        self.tail.iter_mut().find_map(Option::take)
+    }
+}

@@ -1,0 +1,612 @@
+//! The one tracking routine, [`sample_t_maj`] (pbrt-v4 `SampleT_maj`), and the estimators
+//! built on it: ratio tracking (Cramer 1978; Novák et al. 2014), residual ratio tracking
+//! (Novák et al. 2014, §5) and delta tracking (Woodcock et al. 1965).
+//!
+//! Distances are sampled with the majorant of the *hero* wavelength (index 0), as pbrt-v4;
+//! the other wavelengths are carried with weights T_maj(λ)/T_maj(λ₀)-style ratios, so every
+//! estimator here is unbiased at all four wavelengths as long as σ_maj(λ₀) > 0 wherever some
+//! σ_maj(λ) > 0 (true for grey majorants; a spectral majorant that vanishes at λ₀ alone gives
+//! the majorant transmittance exp(−∫σ_maj) for the others, as in pbrt-v4).
+
+use crate::math::{Ray, Vec3};
+use crate::medium::{Medium, MediumProperties};
+use crate::sampling::{Pcg32, sample_exponential};
+use crate::spectrum::{SampledSpectrum, SampledWavelengths};
+use std::ops::ControlFlow;
+
+/// Samples tentative collisions along `ray` up to `t_max` against the medium's majorants and
+/// calls `callback(p, properties, sigma_maj, T_maj, rng)` at each; T_maj is the majorant
+/// transmittance since the previous collision (or the ray start). Returns T_maj from the last
+/// collision to `t_max`, or 1 if the callback returned `Break` (pbrt-v4 `SampleT_maj`).
+///
+/// `u` drives the first distance; later ones come from `rng`. `ray.d` need not be unit
+/// length: the ray is normalised first, so σ and T are per scene unit.
+pub fn sample_t_maj<F>(
+    ray: &Ray,
+    t_max: f32,
+    u: f32,
+    rng: &mut Pcg32,
+    wl: &SampledWavelengths,
+    medium: &Medium,
+    mut callback: F,
+) -> SampledSpectrum
+where
+    F: FnMut(
+        Vec3,
+        &MediumProperties,
+        SampledSpectrum,
+        SampledSpectrum,
+        &mut Pcg32,
+    ) -> ControlFlow<()>,
+{
+    // Work with distances: t_max scales by |d| (pbrt-v4 does the same).
+    let len = ray.d.length();
+    if !(len.is_finite() && len > 0.0) || t_max.is_nan() {
+        return SampledSpectrum::ONE;
+    }
+    let t_max = t_max * len;
+    let ray = Ray::new(ray.o, ray.d / len);
+    let mut u = u;
+    let mut t_maj = SampledSpectrum::ONE;
+    for seg in medium.majorants(&ray, t_max, wl) {
+        // An infinite segment of zero majorant contributes exp(0) = 1, not exp(NaN).
+        let span = |t0: f32| {
+            let dt = seg.t_max - t0;
+            if dt.is_finite() { dt } else { f32::MAX }
+        };
+        if seg.sigma_maj[0] == 0.0 {
+            // No tentative collisions at the hero wavelength; carry the others' T_maj.
+            t_maj *= (-(seg.sigma_maj * span(seg.t_min))).exp();
+            continue;
+        }
+        let mut t_min = seg.t_min;
+        loop {
+            let t = t_min + sample_exponential(u, seg.sigma_maj[0]);
+            u = rng.uniform();
+            if t < seg.t_max {
+                t_maj *= (-(seg.sigma_maj * (t - t_min))).exp();
+                let p = ray.at(t);
+                let mp = medium.sample_point(p, wl);
+                if callback(p, &mp, seg.sigma_maj, t_maj, rng).is_break() {
+                    return SampledSpectrum::ONE;
+                }
+                t_maj = SampledSpectrum::ONE;
+                t_min = t;
+            } else {
+                t_maj *= (-(seg.sigma_maj * span(t_min))).exp();
+                break;
+            }
+        }
+    }
+    t_maj
+}
+
+/// Control variate for [`transmittance_ratio_tracking`].
+#[derive(Clone, Copy, Debug, PartialEq, Default)]
+pub enum ControlVariate {
+    /// Plain ratio tracking against σ_maj.
+    #[default]
+    None,
+    /// Residual ratio tracking (Novák et al. 2014, §5) with control σ_c = f·σ_maj per
+    /// majorant segment, f in [0, 1]: exp(−σ_c·Δt) is analytic, and the residual σt − σ_c ∈
+    /// [−σ_c, σ_maj − σ_c] is tracked against μ = max(σ_c, σ_maj − σ_c), so f = ½ halves the
+    /// density lookups. Weights 1 − (σt − σ_c)/μ lie in [0, 2]: unbiased, never negative.
+    MajorantFraction(f32),
+}
+
+/// Unbiased transmittance estimate along `ray` over `[0, t_max]` by ratio tracking, at all
+/// four wavelengths (pbrt-v4 `TraceTransmittance` without its MIS bookkeeping):
+/// T̂ = Π_i T_maj,i(λ)·σ_n(x_i, λ)/(T_maj,i(λ₀)·σ_maj(λ₀)) · T_maj,end(λ)/T_maj,end(λ₀).
+pub fn transmittance_ratio_tracking(
+    ray: &Ray,
+    t_max: f32,
+    rng: &mut Pcg32,
+    wl: &SampledWavelengths,
+    medium: &Medium,
+    control: ControlVariate,
+) -> SampledSpectrum {
+    match control {
+        ControlVariate::None => {
+            let mut t_ray = SampledSpectrum::ONE;
+            let u = rng.uniform();
+            let t_maj = sample_t_maj(
+                ray,
+                t_max,
+                u,
+                rng,
+                wl,
+                medium,
+                |_, mp, sigma_maj, t_maj, _| {
+                    let sigma_n = (sigma_maj - mp.sigma_t()).clamp_zero();
+                    let pdf = t_maj[0] * sigma_maj[0];
+                    t_ray *= (t_maj * sigma_n).safe_div(SampledSpectrum::splat(pdf));
+                    if t_ray.is_zero() {
+                        ControlFlow::Break(())
+                    } else {
+                        ControlFlow::Continue(())
+                    }
+                },
+            );
+            t_ray * t_maj.safe_div(SampledSpectrum::splat(t_maj[0]))
+        }
+        ControlVariate::MajorantFraction(f) => {
+            residual_ratio_tracking(ray, t_max, rng, wl, medium, f)
+        }
+    }
+}
+
+/// Residual ratio tracking (see [`ControlVariate::MajorantFraction`]). Its own loop, since the
+/// tentative collisions follow μ rather than σ_maj.
+fn residual_ratio_tracking(
+    ray: &Ray,
+    t_max: f32,
+    rng: &mut Pcg32,
+    wl: &SampledWavelengths,
+    medium: &Medium,
+    f: f32,
+) -> SampledSpectrum {
+    let f = if f.is_finite() {
+        f.clamp(0.0, 1.0)
+    } else {
+        0.0
+    };
+    let len = ray.d.length();
+    if !(len.is_finite() && len > 0.0) || t_max.is_nan() {
+        return SampledSpectrum::ONE;
+    }
+    let t_max = t_max * len;
+    let ray = Ray::new(ray.o, ray.d / len);
+    let mut t_ray = SampledSpectrum::ONE;
+    for seg in medium.majorants(&ray, t_max, wl) {
+        let sigma_c = f * seg.sigma_maj;
+        let mu = sigma_c.zip(seg.sigma_maj - sigma_c, f32::max);
+        let span = |t0: f32| {
+            let dt = seg.t_max - t0;
+            if dt.is_finite() { dt } else { f32::MAX }
+        };
+        // Control variate: its transmittance is exact.
+        t_ray *= (-(sigma_c * span(seg.t_min))).exp();
+        if mu[0] == 0.0 {
+            // No collisions at λ₀: the others get the majorant transmittance (as pbrt-v4).
+            t_ray *= (-((seg.sigma_maj - sigma_c) * span(seg.t_min))).exp();
+            continue;
+        }
+        let mut t_min = seg.t_min;
+        loop {
+            let t = t_min + sample_exponential(rng.uniform(), mu[0]);
+            if t >= seg.t_max {
+                let t_mu = (-(mu * span(t_min))).exp();
+                t_ray *= t_mu.safe_div(SampledSpectrum::splat(t_mu[0]));
+                break;
+            }
+            let t_mu = (-(mu * (t - t_min))).exp();
+            let sigma_t = medium.sample_point(ray.at(t), wl).sigma_t();
+            // Novák et al. 2014, eq. 12: weight 1 − (σt − σ_c)/μ per collision.
+            let sigma_n = (mu - (sigma_t - sigma_c)).clamp_zero();
+            t_ray *= (t_mu * sigma_n).safe_div(SampledSpectrum::splat(t_mu[0] * mu[0]));
+            if t_ray.is_zero() {
+                return t_ray;
+            }
+            t_min = t;
+        }
+    }
+    t_ray
+}
+
+/// Delta-tracking (track-length) transmittance estimate: 0 if a real collision happens at the
+/// hero wavelength, else the spectral weights that make the other wavelengths unbiased too
+/// (1 at λ₀). Null collisions happen with probability σ_n(λ₀)/σ_maj(λ₀).
+pub fn transmittance_delta_tracking(
+    ray: &Ray,
+    t_max: f32,
+    rng: &mut Pcg32,
+    wl: &SampledWavelengths,
+    medium: &Medium,
+) -> SampledSpectrum {
+    let mut weight = SampledSpectrum::ONE;
+    let mut absorbed = false;
+    let u = rng.uniform();
+    let t_maj = sample_t_maj(
+        ray,
+        t_max,
+        u,
+        rng,
+        wl,
+        medium,
+        |_, mp, sigma_maj, t_maj, rng| {
+            let sigma_n = (sigma_maj - mp.sigma_t()).clamp_zero();
+            if rng.uniform() >= sigma_n[0] / sigma_maj[0] {
+                absorbed = true;
+                return ControlFlow::Break(());
+            }
+            // Null event: pdf T_maj(λ₀)·σ_n(λ₀); contribution T_maj(λ)·σ_n(λ).
+            weight *= (t_maj * sigma_n).safe_div(SampledSpectrum::splat(t_maj[0] * sigma_n[0]));
+            ControlFlow::Continue(())
+        },
+    );
+    if absorbed {
+        return SampledSpectrum::ZERO;
+    }
+    weight * t_maj.safe_div(SampledSpectrum::splat(t_maj[0]))
+}
+
+/// Result of [`delta_tracking`].
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum FreeFlight {
+    /// A real collision at ray parameter `t` (of the ray as given), point `p`.
+    Collision {
+        /// Ray parameter of the collision.
+        t: f32,
+        /// Render-space point.
+        p: Vec3,
+        /// The coefficients there.
+        properties: MediumProperties,
+    },
+    /// No real collision before `t_max`.
+    Escaped,
+}
+
+/// Analogue free-flight sampling at the hero wavelength (delta tracking): the first real
+/// collision, distributed as σt(λ₀)(t)·T(λ₀)(t), or escape with probability T(λ₀).
+pub fn delta_tracking(
+    ray: &Ray,
+    t_max: f32,
+    rng: &mut Pcg32,
+    wl: &SampledWavelengths,
+    medium: &Medium,
+) -> FreeFlight {
+    let mut out = FreeFlight::Escaped;
+    let len = ray.d.length();
+    let u = rng.uniform();
+    sample_t_maj(
+        ray,
+        t_max,
+        u,
+        rng,
+        wl,
+        medium,
+        |p, mp, sigma_maj, _, rng| {
+            if rng.uniform() < mp.sigma_t()[0] / sigma_maj[0] {
+                let t = (p - ray.o).length() / len;
+                out = FreeFlight::Collision {
+                    t,
+                    p,
+                    properties: *mp,
+                };
+                return ControlFlow::Break(());
+            }
+            ControlFlow::Continue(())
+        },
+    );
+    out
+}
+
+#[cfg(test)]
+mod tests {
+    //! Estimator unbiasedness (STYLE.md test catalogue, row 6): the mean of each
+    //! transmittance estimator along several rays must lie within `K_SIGMA` standard errors of
+    //! exp(−∫σt dt) computed in closed form.
+    use super::*;
+    use crate::math::{Bounds3, Transform};
+    use crate::medium::{
+        DEFAULT_MAJORANT_RES, Density, GridAlbedo, GridMedium, GridMediumDesc, GridSigmaT,
+        HeightFog, HomogeneousMedium, OutsideBounds, ProceduralMedium, VoxelGrid,
+    };
+    use crate::spectrum::Spectrum;
+
+    /// Estimates per ray and estimator.
+    const N: usize = 20_000;
+    /// Acceptance band in standard errors (false-alarm rate 0.27 % per comparison).
+    const K_SIGMA: f64 = 3.0;
+    /// Absolute slack for zero-variance cases (f32 rounding of the estimate).
+    const ABS_TOL: f64 = 1e-5;
+    /// Fixed seed of every test.
+    const SEED: u64 = 0x7475_7262;
+    /// Largest allowed gap between the grid's reconstructed optical depth and the closed form
+    /// of the continuous Gaussian it samples (trilinear discretisation, res 96).
+    const GAUSS_DISCRETISATION_TOL: f64 = 2e-3;
+
+    fn wl() -> SampledWavelengths {
+        SampledWavelengths::fixed([420.0, 510.0, 600.0, 690.0])
+    }
+
+    /// The three estimators under test.
+    fn estimators() -> [(
+        &'static str,
+        fn(&Ray, f32, &mut Pcg32, &Medium) -> SampledSpectrum,
+    ); 3] {
+        [
+            ("ratio", |r, t, g, m| {
+                transmittance_ratio_tracking(r, t, g, &wl(), m, ControlVariate::None)
+            }),
+            ("residual", |r, t, g, m| {
+                transmittance_ratio_tracking(
+                    r,
+                    t,
+                    g,
+                    &wl(),
+                    m,
+                    ControlVariate::MajorantFraction(0.5),
+                )
+            }),
+            ("delta", |r, t, g, m| {
+                transmittance_delta_tracking(r, t, g, &wl(), m)
+            }),
+        ]
+    }
+
+    /// Checks every estimator on every (ray, t_max, exact T per wavelength); `check_all`
+    /// tests all 4 wavelengths, else only the hero one.
+    fn check(name: &str, medium: &Medium, cases: &[(Ray, f32, [f64; 4])], check_all: bool) {
+        for (est_name, est) in estimators() {
+            let mut rng = Pcg32::new(SEED, 7);
+            for (k, (ray, t_max, exact)) in cases.iter().enumerate() {
+                let (mut s, mut s2) = ([0.0_f64; 4], [0.0_f64; 4]);
+                for _ in 0..N {
+                    let t = est(ray, *t_max, &mut rng, medium);
+                    for i in 0..4 {
+                        s[i] += f64::from(t[i]);
+                        s2[i] += f64::from(t[i]) * f64::from(t[i]);
+                    }
+                }
+                let n = N as f64;
+                for i in 0..if check_all { 4 } else { 1 } {
+                    let mean = s[i] / n;
+                    let se = ((s2[i] / n - mean * mean).max(0.0) / (n - 1.0)).sqrt();
+                    let z = (mean - exact[i]).abs();
+                    println!(
+                        "{name} {est_name} ray {k} λ{i}: mean {mean:.5} exact {:.5} se {se:.2e}",
+                        exact[i]
+                    );
+                    assert!(
+                        z <= K_SIGMA * se + ABS_TOL,
+                        "{name}/{est_name} ray {k} λ{i}: mean {mean} vs exact {} (se {se})",
+                        exact[i]
+                    );
+                }
+            }
+        }
+    }
+
+    fn ray(o: [f32; 3], d: [f32; 3]) -> Ray {
+        Ray::new(Vec3::from(o), Vec3::from(d).normalize())
+    }
+
+    #[test]
+    fn homogeneous_chromatic_beer_lambert() {
+        // σt varies with λ, so the hero-wavelength weights of the other three are exercised.
+        let sigma_t = Spectrum::PiecewiseLinear {
+            lambda: vec![360.0, 830.0],
+            value: vec![0.3, 1.8],
+        };
+        let m = Medium::Homogeneous(
+            HomogeneousMedium::from_sigma_t_albedo(sigma_t.clone(), Spectrum::Constant(0.6), 1.0)
+                .unwrap(),
+        );
+        let cases: Vec<_> = [0.3_f32, 1.0, 2.5]
+            .iter()
+            .map(|&l| {
+                let ex = wl()
+                    .lambda
+                    .map(|lam| (-f64::from(sigma_t.eval(lam)) * f64::from(l)).exp());
+                // A non-unit direction: t_max is in the ray's own parameter.
+                (Ray::new(Vec3::ZERO, Vec3::new(0.0, 2.0, 0.0)), l / 2.0, ex)
+            })
+            .collect();
+        check("homogeneous", &m, &cases, true);
+    }
+
+    #[test]
+    fn linear_ramp_grid() {
+        // density = u.x at voxel centres; trilinear reproduces it exactly on
+        // [½/res, 1 − ½/res], where every test ray stays.
+        const SIGMA: f32 = 4.0;
+        let res = [32, 8, 8];
+        let density = VoxelGrid::from_fn("ramp", res, |u| u.x).unwrap();
+        let mut desc = GridMediumDesc::new(
+            GridSigmaT::Density {
+                density,
+                sigma_t: Spectrum::Constant(SIGMA),
+            },
+            GridAlbedo::Constant(Spectrum::Constant(0.5)),
+        );
+        desc.outside = OutsideBounds::Vacuum;
+        let m = Medium::Grid(GridMedium::new(desc).unwrap());
+        let cases: Vec<_> = [
+            ([0.05, 0.2, 0.3], [1.0, 0.3, 0.2], 0.8),
+            ([0.9, 0.5, 0.5], [-1.0, 0.1, -0.2], 0.7),
+            ([0.3, 0.1, 0.9], [0.2, 0.9, -0.8], 1.0),
+        ]
+        .iter()
+        .map(|&(o, d, l)| {
+            let r = ray(o, d);
+            let tau = f64::from(SIGMA)
+                * (f64::from(r.o.x) * f64::from(l) + 0.5 * f64::from(r.d.x) * f64::from(l * l));
+            (r, l, [(-tau).exp(); 4])
+        })
+        .collect();
+        check("ramp", &m, &cases, true);
+    }
+
+    #[test]
+    fn exponential_height_fog() {
+        const A: f32 = 3.0;
+        const B: f32 = 2.0;
+        let fog = HeightFog::new(A, B, Vec3::Y).unwrap();
+        let bounds = Bounds3::new(Vec3::ZERO, Vec3::ONE);
+        let sigma = Spectrum::Constant(0.5);
+        let m = ProceduralMedium::new(
+            Density::HeightFog(fog),
+            sigma.clone(),
+            sigma,
+            1.0,
+            bounds,
+            Transform::IDENTITY,
+            DEFAULT_MAJORANT_RES,
+        )
+        .unwrap();
+        let m = Medium::Procedural(m);
+        let cases: Vec<_> = [
+            ([0.1, 0.05, 0.5], [1.0, 1.0, 0.0]),
+            ([0.5, 0.9, 0.2], [0.1, -1.0, 0.6]),
+            ([0.2, 0.3, 0.1], [1.0, 0.0, 0.8]),
+        ]
+        .iter()
+        .map(|&(o, d)| {
+            let r = ray(o, d);
+            // Exit distance from the unit cube.
+            let (_, l) = bounds.intersect(r.o, r.d.recip(), f32::INFINITY).unwrap();
+            let l = l.min(2.0) * 0.999;
+            let (a, b, y0, dy, l64) = (
+                f64::from(A),
+                f64::from(B),
+                f64::from(r.o.y),
+                f64::from(r.d.y),
+                f64::from(l),
+            );
+            let tau = if dy.abs() < 1e-9 {
+                a * (-b * y0).exp() * l64
+            } else {
+                a * (-b * y0).exp() * (1.0 - (-b * dy * l64).exp()) / (b * dy)
+            };
+            (r, l, [(-tau).exp(); 4])
+        })
+        .collect();
+        check("height fog", &m, &cases, true);
+    }
+
+    /// erf(x), Abramowitz & Stegun 7.1.26 (|error| ≤ 1.5e-7).
+    fn erf(x: f64) -> f64 {
+        let t = 1.0 / (1.0 + 0.327_591_1 * x.abs());
+        let y = 1.0
+            - (((((1.061_405_429 * t - 1.453_152_027) * t) + 1.421_413_741) * t - 0.284_496_736)
+                * t
+                + 0.254_829_592)
+                * t
+                * (-x * x).exp();
+        y.copysign(x)
+    }
+
+    #[test]
+    fn gaussian_blob_grid() {
+        const PEAK: f64 = 6.0;
+        const S: f64 = 0.15;
+        let c = Vec3::splat(0.5);
+        let g =
+            |p: Vec3| (PEAK * (-f64::from((p - c).length_squared()) / (2.0 * S * S)).exp()) as f32;
+        let density = VoxelGrid::from_fn("gaussian", [96; 3], g).unwrap();
+        let mut desc = GridMediumDesc::new(
+            GridSigmaT::Density {
+                density,
+                sigma_t: Spectrum::Constant(1.0),
+            },
+            GridAlbedo::Constant(Spectrum::Constant(0.9)),
+        );
+        desc.outside = OutsideBounds::Vacuum;
+        let grid = GridMedium::new(desc).unwrap();
+        let m = Medium::Grid(grid);
+        let cases: Vec<_> = [
+            ([0.0, 0.5, 0.5], [1.0, 0.0, 0.0], 1.0),
+            ([0.05, 0.1, 0.3], [1.0, 0.9, 0.3], 1.2),
+            ([0.8, 0.3, 0.9], [-0.5, 0.4, -0.9], 0.9),
+        ]
+        .iter()
+        .map(|&(o, d, l)| {
+            let r = ray(o, d);
+            let oc = (r.o - c).as_dvec3();
+            let beta = r.d.as_dvec3().dot(oc);
+            let rho2 = oc.length_squared() - beta * beta;
+            let k = S * std::f64::consts::SQRT_2;
+            let l64 = f64::from(l);
+            let tau = PEAK
+                * (-rho2 / (2.0 * S * S)).exp()
+                * S
+                * (std::f64::consts::PI / 2.0).sqrt()
+                * (erf((l64 + beta) / k) - erf(beta / k));
+            // The grid reconstructs a sampled Gaussian: bound that bias by quadrature.
+            let steps = 4000;
+            let h = l64 / f64::from(steps);
+            let quad: f64 = (0..steps)
+                .map(|i| {
+                    let t = (f64::from(i) + 0.5) * h;
+                    f64::from(m.sample_point(r.at(t as f32), &wl()).sigma_t()[0]) * h
+                })
+                .sum();
+            println!("gaussian: τ closed form {tau:.5}, grid quadrature {quad:.5}");
+            assert!(
+                (quad - tau).abs() < GAUSS_DISCRETISATION_TOL * tau.max(1.0),
+                "grid bias {quad} vs {tau}"
+            );
+            (r, l, [(-tau).exp(); 4])
+        })
+        .collect();
+        check("gaussian", &m, &cases, false);
+    }
+
+    #[test]
+    fn delta_tracking_escape_rate_matches_transmittance() {
+        const SIGMA_T: f32 = 1.3;
+        const L: f32 = 0.8;
+        let m = Medium::Homogeneous(
+            HomogeneousMedium::from_sigma_a_s(
+                Spectrum::Constant(0.3),
+                Spectrum::Constant(1.0),
+                1.0,
+            )
+            .unwrap(),
+        );
+        let mut rng = Pcg32::new(SEED, 3);
+        let r = ray([0.0; 3], [0.0, 0.0, 1.0]);
+        let (mut escaped, mut t_sum, mut hits) = (0usize, 0.0_f64, 0usize);
+        for _ in 0..N {
+            match delta_tracking(&r, L, &mut rng, &wl(), &m) {
+                FreeFlight::Escaped => escaped += 1,
+                FreeFlight::Collision { t, .. } => {
+                    assert!((0.0..L).contains(&t));
+                    t_sum += f64::from(t);
+                    hits += 1;
+                }
+            }
+        }
+        let p = (-f64::from(SIGMA_T * L)).exp();
+        let phat = escaped as f64 / N as f64;
+        let se = (p * (1.0 - p) / N as f64).sqrt();
+        assert!((phat - p).abs() <= K_SIGMA * se, "escape {phat} vs {p}");
+        // Mean collision distance of the truncated exponential.
+        let (s, l) = (f64::from(SIGMA_T), f64::from(L));
+        let mean_t = 1.0 / s - l * (-s * l).exp() / (1.0 - (-s * l).exp());
+        // Popoviciu: any distribution on [0, L] has sd ≤ L/2.
+        let sd = l / 2.0;
+        assert!(
+            (t_sum / hits as f64 - mean_t).abs() <= K_SIGMA * sd / (hits as f64).sqrt(),
+            "mean t"
+        );
+    }
+
+    #[test]
+    fn callback_break_returns_one_and_stops() {
+        let m = Medium::Homogeneous(
+            HomogeneousMedium::from_sigma_a_s(
+                Spectrum::Constant(5.0),
+                Spectrum::Constant(0.0),
+                1.0,
+            )
+            .unwrap(),
+        );
+        let mut rng = Pcg32::new(SEED, 1);
+        let mut calls = 0;
+        let t = sample_t_maj(
+            &ray([0.0; 3], [1.0, 0.0, 0.0]),
+            100.0,
+            0.5,
+            &mut rng,
+            &wl(),
+            &m,
+            |_, _, _, _, _| {
+                calls += 1;
+                ControlFlow::Break(())
+            },
+        );
+        assert_eq!((calls, t), (1, SampledSpectrum::ONE));
+    }
+}
