@@ -204,22 +204,20 @@ impl<'a> DdaIter<'a> {
             + usize::from(n[1] < n[2]);
         const CMP_TO_AXIS: [usize; 8] = [2, 1, 2, 1, 2, 2, 0, 0];
         let axis = CMP_TO_AXIS[bits];
-        let t_exit = self.t_max.min(n[axis]);
         let [x, y, z] = self.voxel.map(|v| v as usize);
         let sigma_maj = self.sigma_t * self.grid.cell(x, y, z);
+        // The last cell runs to the box exit t_max itself: the crossing time of the far face
+        // can round a few ulps short of it, which would leave a gap (pbrt-v4 has it too).
+        let leaving = self.voxel[axis] + self.step[axis] == self.voxel_limit[axis];
+        let last = n[axis] >= self.t_max || leaving;
+        let t_exit = if last { self.t_max } else { n[axis] };
         let seg = MajorantSegment {
             t_min: self.t_min,
             t_max: t_exit,
             sigma_maj,
         };
         self.t_min = t_exit;
-        if self.next_crossing[axis] > self.t_max {
-            self.t_min = self.t_max;
-        }
         self.voxel[axis] += self.step[axis];
-        if self.voxel[axis] == self.voxel_limit[axis] {
-            self.t_min = self.t_max;
-        }
         self.next_crossing[axis] += self.delta_t[axis];
         Some(seg)
     }

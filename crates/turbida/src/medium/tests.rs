@@ -1,1 +1,510 @@
+//! Medium tests: majorants bound σt everywhere (fixed-seed property tests), DDA segments tile
+//! the ray, `.vol` reading against the Mitsuba test data, validation errors, memory.
 
+use super::*;
+use crate::math::{Bounds3, Ray, Transform};
+use crate::sampling::Pcg32;
+use crate::spectrum::{RgbKind, SampledWavelengths, Spectrum};
+use glam::Vec3;
+use std::path::PathBuf;
+
+/// Fixed seed of the property tests.
+const SEED: u64 = 0x6d65_6469_61;
+/// Random rays per property test.
+const N_RAYS: usize = 300;
+/// Random points per majorant segment.
+const N_POINTS_PER_SEGMENT: usize = 4;
+/// Relative tolerance of `.vol` statistics against the README's 4-digit values.
+const VOL_MEAN_TOL: f32 = 1e-3;
+/// Agreement with Mitsuba 3.9.1 `gridvolume` lookups (float32 rounding).
+const MITSUBA_LOOKUP_TOL: f32 = 1e-4;
+
+fn wl() -> SampledWavelengths {
+    SampledWavelengths::fixed([400.0, 500.0, 600.0, 700.0])
+}
+
+fn data_dir() -> PathBuf {
+    PathBuf::from("/work/shared/peer/mitsuba-media/tests/scenes/participating_media/textures")
+}
+
+/// Loads a Mitsuba test grid, or `None` with a skip message if the data is absent.
+fn mitsuba_vol(name: &str) -> Option<VolData> {
+    let p = data_dir().join(name);
+    if !p.exists() {
+        eprintln!("SKIP: Mitsuba test grid {} not found", p.display());
+        return None;
+    }
+    Some(read_vol(&p).unwrap())
+}
+
+fn random_ray(rng: &mut Pcg32, lo: f32, hi: f32) -> Ray {
+    let o = Vec3::new(rng.uniform(), rng.uniform(), rng.uniform()) * (hi - lo) + lo;
+    let d = crate::sampling::sample_uniform_sphere(rng.uniform2());
+    Ray::new(o, d)
+}
+
+/// Over random rays, every DDA segment must (a) tile `[first t_min, last t_max]` in order and
+/// (b) bound σt at random points inside it, at every wavelength.
+fn check_majorants(name: &str, m: &Medium, lo: f32, hi: f32, t_max: f32) -> usize {
+    let mut rng = Pcg32::new(SEED, 11);
+    let mut checked = 0;
+    for _ in 0..N_RAYS {
+        let ray = random_ray(&mut rng, lo, hi);
+        let mut prev: Option<MajorantSegment> = None;
+        for seg in m.majorants(&ray, t_max, &wl()) {
+            assert!(seg.t_min < seg.t_max, "{name}: empty segment {seg:?}");
+            assert!(seg.t_max <= t_max, "{name}: segment past t_max {seg:?}");
+            if let Some(p) = prev {
+                assert_eq!(
+                    p.t_max, seg.t_min,
+                    "{name}: gap or overlap between {p:?} and {seg:?}"
+                );
+            }
+            for _ in 0..N_POINTS_PER_SEGMENT {
+                let t = seg.t_min + rng.uniform() * (seg.t_max.min(1e3) - seg.t_min);
+                let sigma_t = m.sample_point(ray.at(t), &wl()).sigma_t();
+                for i in 0..4 {
+                    assert!(
+                        sigma_t[i] <= seg.sigma_maj[i] * (1.0 + 1e-5) + 1e-6,
+                        "{name}: σt {} > σ_maj {} at t {t} λ{i} ({seg:?})",
+                        sigma_t[i],
+                        seg.sigma_maj[i]
+                    );
+                }
+                checked += 1;
+            }
+            prev = Some(seg);
+        }
+    }
+    assert!(
+        checked > N_RAYS,
+        "{name}: too few segments checked ({checked})"
+    );
+    checked
+}
+
+fn unit() -> Bounds3 {
+    Bounds3::new(Vec3::ZERO, Vec3::ONE)
+}
+
+fn noise(basis: NoiseBasis) -> Medium {
+    let n = FbmNoise::new(basis, 4.0, 5, 2.0, 0.5, 0.1, 42).unwrap();
+    let m = ProceduralMedium::new(
+        Density::Noise(n),
+        Spectrum::Constant(1.0),
+        Spectrum::Constant(2.0),
+        1.0,
+        unit(),
+        Transform::translate(Vec3::new(0.2, -0.1, 0.0)),
+        DEFAULT_MAJORANT_RES,
+    )
+    .unwrap();
+    Medium::Procedural(m)
+}
+
+#[test]
+fn majorants_bound_procedural_media() {
+    for (name, m) in [
+        ("perlin fbm", noise(NoiseBasis::Perlin)),
+        ("worley fbm", noise(NoiseBasis::Worley)),
+    ] {
+        check_majorants(name, &m, -0.3, 1.3, 3.0);
+    }
+    let plasma = Plasma::new(5, 0.6, 9).unwrap();
+    let m = ProceduralMedium::new(
+        Density::Plasma(plasma),
+        Spectrum::Constant(3.0),
+        Spectrum::Constant(1.0),
+        2.0,
+        unit(),
+        Transform::IDENTITY,
+        [8, 12, 16],
+    )
+    .unwrap();
+    check_majorants("plasma", &Medium::Procedural(m), -0.3, 1.3, 3.0);
+    let fog = HeightFog::new(2.0, -1.5, Vec3::new(0.3, 1.0, 0.1)).unwrap();
+    let b = Bounds3::new(Vec3::splat(-2.0), Vec3::splat(2.0));
+    let m = ProceduralMedium::new(
+        Density::HeightFog(fog),
+        Spectrum::Constant(1.0),
+        Spectrum::Constant(1.0),
+        1.0,
+        b,
+        Transform::rotate(Vec3::X, 30.0),
+        DEFAULT_MAJORANT_RES,
+    )
+    .unwrap();
+    check_majorants("height fog", &Medium::Procedural(m), -2.5, 2.5, 6.0);
+}
+
+#[test]
+fn procedural_majorants_are_not_vacuous() {
+    // A bound that is always the global cap would be correct but useless: the Worley grid's
+    // mean cell bound must sit well below its global maximum.
+    let Medium::Procedural(m) = noise(NoiseBasis::Worley) else {
+        unreachable!()
+    };
+    let g = m.majorant_grid();
+    let [x, y, z] = g.res();
+    let mean = (0..x * y * z)
+        .map(|i| g.cell(i % x, (i / x) % y, i / (x * y)))
+        .sum::<f32>()
+        / (x * y * z) as f32;
+    println!(
+        "worley majorant: mean cell {mean}, global {}",
+        g.global_max()
+    );
+    assert!(mean < 0.9 * g.global_max());
+}
+
+fn sigmat_medium(outside: OutsideBounds, filter: Filter) -> Option<Medium> {
+    let vol = mitsuba_vol("sigmat.vol")?;
+    let sigma_t = GridSigmaT::from_vol(&vol, Spectrum::Constant(1.0), "sigmat.vol").unwrap();
+    let albedo = GridAlbedo::from_vol(&mitsuba_vol("albedo.vol")?, "albedo.vol").unwrap();
+    let mut desc = GridMediumDesc::new(sigma_t, albedo);
+    desc.scale = 5.0;
+    desc.outside = outside;
+    desc.filter = filter;
+    // The Mitsuba scenes' to_world: scale 1.5 then translate −0.5.
+    desc.render_from_medium =
+        Transform::translate(Vec3::splat(-0.5)).compose(&Transform::scale(Vec3::splat(1.5)));
+    Some(Medium::Grid(GridMedium::new(desc).unwrap()))
+}
+
+#[test]
+fn majorants_bound_grid_media() {
+    for outside in [OutsideBounds::Clamp, OutsideBounds::Vacuum] {
+        for filter in [Filter::Trilinear, Filter::Nearest] {
+            if let Some(m) = sigmat_medium(outside, filter) {
+                check_majorants(
+                    &format!("sigmat {outside:?} {filter:?}"),
+                    &m,
+                    -1.0,
+                    1.5,
+                    4.0,
+                );
+            }
+        }
+    }
+    // Chromatic σt: an RGB σt grid (Mitsuba's hetero_spectral_sigmat) must bound every λ.
+    if let Some(vol) = mitsuba_vol("albedo.vol") {
+        let sigma_t = GridSigmaT::from_vol(&vol, Spectrum::Constant(1.0), "albedo.vol").unwrap();
+        let mut desc = GridMediumDesc::new(sigma_t, GridAlbedo::Constant(Spectrum::Constant(0.99)));
+        desc.scale = 2.0;
+        desc.majorant_res = [5, 7, 9];
+        let m = Medium::Grid(GridMedium::new(desc).unwrap());
+        check_majorants("rgb sigma_t", &m, -0.5, 1.5, 3.0);
+    }
+}
+
+#[test]
+fn clamp_mode_tiles_whole_ray_and_ends_exactly() {
+    let Some(m) = sigmat_medium(OutsideBounds::Clamp, Filter::Trilinear) else {
+        return;
+    };
+    let mut rng = Pcg32::new(SEED, 5);
+    for _ in 0..N_RAYS {
+        let ray = random_ray(&mut rng, -2.0, 2.5);
+        let segs: Vec<_> = m.majorants(&ray, f32::INFINITY, &wl()).collect();
+        assert_eq!(segs[0].t_min, 0.0);
+        assert_eq!(segs.last().unwrap().t_max, f32::INFINITY);
+        // The infinite tail has the exact (constant) σt there, so it cannot loop forever on
+        // null collisions: check it against a far point.
+        let tail = segs.last().unwrap();
+        let far = m.sample_point(ray.at(1e4), &wl()).sigma_t();
+        assert!(
+            (tail.sigma_maj[0] - far[0]).abs() <= 1e-4 * far[0].max(1.0),
+            "{tail:?} vs {far:?}"
+        );
+    }
+}
+
+#[test]
+fn dda_segments_tile_the_box_exactly_in_order() {
+    let g = MajorantGrid::from_cell_bound(
+        [7, 5, 16],
+        Bounds3::new(Vec3::new(-1.0, 0.0, 2.0), Vec3::new(2.0, 1.0, 3.0)),
+        |b| b.centroid().length(),
+    )
+    .unwrap();
+    let mut rng = Pcg32::new(SEED, 9);
+    let mut axis_aligned = 0;
+    for k in 0..2000 {
+        let mut ray = random_ray(&mut rng, -2.0, 4.0);
+        if k % 10 == 0 {
+            // Axis-aligned directions exercise the 1/0 = ∞ crossings.
+            ray.d = [Vec3::X, -Vec3::Y, Vec3::Z][k % 3];
+            axis_aligned += 1;
+        }
+        let Some((t0, t1)) = g.bounds().intersect(ray.o, ray.d.recip(), 10.0) else {
+            assert_eq!(g.dda(&ray, 10.0, SampledSpectrum::ONE).count(), 0);
+            continue;
+        };
+        let segs: Vec<_> = g.dda(&ray, 10.0, SampledSpectrum::ONE).collect();
+        let t1 = t1.min(10.0);
+        if t0 >= t1 {
+            assert!(segs.is_empty());
+            continue;
+        }
+        assert_eq!(segs[0].t_min, t0);
+        assert_eq!(segs.last().unwrap().t_max, t1);
+        assert!(
+            segs.len() <= 7 + 5 + 16,
+            "a ray crosses at most Σres cells, got {}",
+            segs.len()
+        );
+        for w in segs.windows(2) {
+            assert_eq!(w[0].t_max, w[1].t_min);
+            assert!(w[0].t_min <= w[0].t_max);
+        }
+        // Each segment's majorant is the cell containing its midpoint (robust to edge ties).
+        for s in &segs {
+            let mid = ray.at(0.5 * (s.t_min + s.t_max));
+            assert_eq!(s.sigma_maj[0], g.lookup(mid), "segment {s:?}");
+        }
+    }
+    assert!(axis_aligned > 0);
+}
+
+#[test]
+fn vol_reader_matches_mitsuba_test_data() {
+    let Some(s) = mitsuba_vol("sigmat.vol") else {
+        return;
+    };
+    assert_eq!((s.res, s.channels), ([16, 16, 16], 1));
+    assert_eq!(s.bbox, unit());
+    let mean = s.data.iter().sum::<f32>() / s.data.len() as f32;
+    let (lo, hi) = s
+        .data
+        .iter()
+        .fold((f32::MAX, f32::MIN), |(a, b), &x| (a.min(x), b.max(x)));
+    assert!((mean - 0.6092).abs() < VOL_MEAN_TOL, "sigmat mean {mean}");
+    assert!(
+        lo >= 0.0 && (hi - 5.0).abs() < 1e-6,
+        "sigmat range {lo}..{hi}"
+    );
+    let Some(a) = mitsuba_vol("albedo.vol") else {
+        return;
+    };
+    assert_eq!((a.res, a.channels), ([16, 16, 16], 3));
+    for (c, want) in [0.8039, 0.2486, 0.1535].iter().enumerate() {
+        let ch = a.channel(c);
+        let mean = ch.iter().sum::<f32>() / ch.len() as f32;
+        assert!(
+            (mean - want).abs() < VOL_MEAN_TOL,
+            "albedo channel {c} mean {mean} vs {want}"
+        );
+    }
+    // Round trip through the encoder.
+    assert_eq!(parse_vol(&encode_vol(&a), "roundtrip").unwrap(), a);
+}
+
+#[test]
+fn grid_lookup_matches_mitsuba_gridvolume() {
+    // Reference: Mitsuba 3.9.1 scalar_rgb, gridvolume(sigmat.vol).eval_1 at these points
+    // (trilinear, clamp, cell-centred: Mitsuba interpolates around u·res − ½).
+    const REF: [([f32; 3], f32); 10] = [
+        ([0.173, 0.280, 0.857], 0.001362),
+        ([0.712, 0.369, 0.299], 0.016510),
+        ([0.618, 0.124, 0.707], 0.103294),
+        ([1.030, 0.198, 1.039], 0.068412),
+        ([0.701, 0.015, 0.430], 0.0),
+        ([0.964, 0.737, 0.292], 1.740035),
+        ([0.781, 0.164, -0.002], 0.000193),
+        ([0.092, 0.308, 0.458], 0.310810),
+        ([0.03125, 0.03125, 0.03125], 0.420_735_5),
+        ([0.31, 0.72, 0.49], 0.066_438_51),
+    ];
+    let Some(s) = mitsuba_vol("sigmat.vol") else {
+        return;
+    };
+    let g = VoxelGrid::new("sigmat.vol", s.res, s.data).unwrap();
+    for (p, want) in REF {
+        let got = g.lookup(Vec3::from(p), Filter::Trilinear);
+        assert!(
+            (got - want).abs() < MITSUBA_LOOKUP_TOL,
+            "at {p:?}: {got} vs Mitsuba {want}"
+        );
+    }
+}
+
+#[test]
+fn sample_point_follows_mitsuba_semantics() {
+    let Some(m) = sigmat_medium(OutsideBounds::Clamp, Filter::Trilinear) else {
+        return;
+    };
+    let vol = mitsuba_vol("sigmat.vol").unwrap();
+    let g = VoxelGrid::new("sigmat.vol", vol.res, vol.data).unwrap();
+    // Render point p ↔ unit-cube u = (p + 0.5)/1.5; σt = 5·density; σs = albedo·σt.
+    let p = Vec3::new(0.2, 0.4, -0.1);
+    let u = (p + 0.5) / 1.5;
+    let mp = m.sample_point(p, &wl());
+    let want = 5.0 * g.lookup(u, Filter::Trilinear);
+    assert!((mp.sigma_t()[0] - want).abs() < 1e-5 * want.max(1.0));
+    assert!(mp.sigma_s[0] <= mp.sigma_t()[0] && mp.sigma_a[0] >= 0.0);
+    // Clamp: below −0.5 the edge voxels extend (the Mitsuba container sticks out).
+    let out = m.sample_point(Vec3::new(-0.7, 0.4, -0.1), &wl()).sigma_t()[0];
+    let edge = 5.0 * g.lookup(Vec3::new(0.0, u.y, u.z), Filter::Trilinear);
+    assert!((out - edge).abs() < 1e-5);
+}
+
+#[test]
+fn loader_errors_are_clear() {
+    let good = VolData {
+        res: [2, 2, 2],
+        channels: 1,
+        bbox: unit(),
+        data: vec![0.5; 8],
+    };
+    let bytes = encode_vol(&good);
+    let e = parse_vol(&bytes[..bytes.len() - 4], "cut.vol").unwrap_err();
+    assert!(e.contains("cut.vol") && e.contains("truncated"), "{e}");
+    let e = parse_vol(&bytes[..20], "short.vol").unwrap_err();
+    assert!(e.contains("truncated .vol header"), "{e}");
+    let mut bad = bytes.clone();
+    bad[0] = b'X';
+    let e = parse_vol(&bad, "magic.vol").unwrap_err();
+    assert!(e.contains("magic"), "{e}");
+    let mut bad = bytes.clone();
+    bad[20] = 2;
+    assert!(parse_vol(&bad, "ch.vol").unwrap_err().contains("1, 3 or 6"));
+    let e = read_vol(std::path::Path::new("/nonexistent/grid.vol")).unwrap_err();
+    assert!(e.contains("/nonexistent/grid.vol"), "{e}");
+    // Raw float32 with the wrong size.
+    let dir = std::env::temp_dir().join(format!("turbida-media-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let raw = dir.join("g.raw");
+    std::fs::write(&raw, vec![0u8; 4 * 7]).unwrap();
+    assert!(
+        read_raw_f32(&raw, [2, 2, 2], 1)
+            .unwrap_err()
+            .contains("needs 32 bytes")
+    );
+    std::fs::write(&raw, 1.5f32.to_le_bytes().repeat(8)).unwrap();
+    assert_eq!(read_raw_f32(&raw, [2, 2, 2], 1).unwrap().data, vec![1.5; 8]);
+    std::fs::remove_dir_all(&dir).ok();
+    // Coefficients.
+    let e =
+        HomogeneousMedium::from_sigma_a_s(Spectrum::Constant(1.0), Spectrum::Constant(1.0), -2.0)
+            .unwrap_err();
+    assert!(e.contains("scale") && e.contains("-2"), "{e}");
+    let e = HomogeneousMedium::from_sigma_t_albedo(
+        Spectrum::Constant(f32::NAN),
+        Spectrum::Constant(0.5),
+        1.0,
+    )
+    .unwrap_err();
+    assert!(e.contains("sigma_t") && e.contains("NaN"), "{e}");
+    let e = VoxelGrid::new("density", [2, 2, 2], vec![1.0; 7]).unwrap_err();
+    assert!(e.contains("needs 8 values, got 7"), "{e}");
+    let mut d = vec![1.0; 8];
+    d[3] = f32::NAN;
+    assert!(
+        VoxelGrid::new("density", [2, 2, 2], d)
+            .unwrap_err()
+            .contains("voxel 3")
+    );
+    assert!(
+        VoxelGrid::new("density", [2, 2, 2], vec![-1.0; 8])
+            .unwrap_err()
+            .contains(">= 0")
+    );
+    assert!(RgbGrid::from_rgb("albedo", [1, 1, 1], &[0.5, -0.1, 0.2], RgbKind::Albedo).is_err());
+    let grid = VoxelGrid::new("density", [2, 2, 2], vec![1.0; 8]).unwrap();
+    let mut desc = GridMediumDesc::new(
+        GridSigmaT::Density {
+            density: grid,
+            sigma_t: Spectrum::Constant(1.0),
+        },
+        GridAlbedo::Constant(Spectrum::Constant(0.5)),
+    );
+    desc.scale = f32::NAN;
+    assert!(GridMedium::new(desc).unwrap_err().contains("scale"));
+    let six = VolData {
+        res: [1, 1, 1],
+        channels: 6,
+        bbox: unit(),
+        data: vec![0.1; 6],
+    };
+    assert!(
+        GridSigmaT::from_vol(&six, Spectrum::Constant(1.0), "six.vol")
+            .unwrap_err()
+            .contains("1 or 3")
+    );
+    assert!(FbmNoise::new(NoiseBasis::Perlin, 0.0, 4, 2.0, 0.5, 0.0, 1).is_err());
+    assert!(HeightFog::new(1.0, 1.0, Vec3::ZERO).is_err());
+    assert!(Plasma::new(9, 0.5, 1).is_err());
+}
+
+#[test]
+fn emission_follows_pbrt_and_is_reported() {
+    let temp = VoxelGrid::new("temperature", [1, 1, 1], vec![1500.0]).unwrap();
+    let e = Emission::temperature(temp, 0.0, 1.0, 2.0).unwrap();
+    assert!(e.is_emissive());
+    let le = e.le(Vec3::splat(0.5), &wl(), Filter::Trilinear);
+    assert_eq!(
+        le,
+        Spectrum::Blackbody {
+            temperature: 1500.0,
+            scale: 2.0
+        }
+        .sample(&wl())
+    );
+    let cold = Emission::temperature(
+        VoxelGrid::new("t", [1, 1, 1], vec![50.0]).unwrap(),
+        0.0,
+        1.0,
+        1.0,
+    )
+    .unwrap();
+    assert!(!cold.is_emissive());
+    assert!(cold.le(Vec3::ZERO, &wl(), Filter::Trilinear).is_zero());
+    let h =
+        HomogeneousMedium::from_sigma_a_s(Spectrum::Constant(1.0), Spectrum::Constant(0.0), 1.0)
+            .unwrap();
+    assert!(!Medium::Homogeneous(h.clone()).is_emissive());
+    let h = h.with_emission(Spectrum::Constant(3.0)).unwrap();
+    assert!(Medium::Homogeneous(h.clone()).is_emissive());
+    assert_eq!(
+        Medium::Homogeneous(h).sample_point(Vec3::ZERO, &wl()).le,
+        SampledSpectrum::splat(3.0)
+    );
+}
+
+#[test]
+#[ignore = "needs the spectral branch's Planck implementation of Spectrum::Blackbody (stub now)"]
+fn fire_is_red_not_blue() {
+    let e = Emission::temperature(
+        VoxelGrid::new("t", [1, 1, 1], vec![1500.0]).unwrap(),
+        0.0,
+        1.0,
+        1.0,
+    )
+    .unwrap();
+    let le = e.le(Vec3::ZERO, &wl(), Filter::Trilinear);
+    // 1500 K peaks near 1.9 µm: radiance rises steeply through the visible.
+    assert!(le[3] > 10.0 * le[0], "{le:?}");
+}
+
+#[test]
+fn memory_of_a_256_cubed_grid_medium() {
+    const RES: usize = 256;
+    let density = VoxelGrid::from_fn("density", [RES; 3], |u| u.x * u.y).unwrap();
+    let desc = GridMediumDesc::new(
+        GridSigmaT::Density {
+            density,
+            sigma_t: Spectrum::Constant(1.0),
+        },
+        GridAlbedo::Constant(Spectrum::Constant(0.8)),
+    );
+    let m = GridMedium::new(desc).unwrap();
+    let grid_bytes = RES * RES * RES * 4;
+    let majorant_bytes = m.majorant_grid().heap_bytes();
+    println!(
+        "256³ grid medium: grid {grid_bytes} B ({} MiB) + majorant {majorant_bytes} B = {} B",
+        grid_bytes >> 20,
+        m.heap_bytes()
+    );
+    assert_eq!(majorant_bytes, 16 * 16 * 16 * 4);
+    assert_eq!(m.heap_bytes(), grid_bytes + majorant_bytes);
+}
