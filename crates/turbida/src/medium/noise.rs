@@ -250,7 +250,12 @@ impl FbmNoise {
         let key = (cell.x as i64 as u64).wrapping_mul(0x9E37_79B9_7F4A_7C15)
             ^ (cell.y as i64 as u64).wrapping_mul(0xC2B2_AE3D_27D4_EB4F)
             ^ (cell.z as i64 as u64).wrapping_mul(0x1656_67B1_9E37_79F9);
-        let mut rng = Pcg32::new(key ^ self.seed, 0x776f_726c_6579);
-        Vec3::new(rng.uniform(), rng.uniform(), rng.uniform())
+        // SplitMix64 finaliser (Steele et al. 2014): cheap, well-mixed 64 bits per cell.
+        let mut h = key ^ self.seed.wrapping_mul(0xBF58_476D_1CE4_E5B9);
+        h = (h ^ (h >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
+        h = (h ^ (h >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
+        h ^= h >> 31;
+        let unit = |bits: u64| (bits & 0x1F_FFFF) as f32 / (1u32 << 21) as f32;
+        Vec3::new(unit(h), unit(h >> 21), unit(h >> 42))
     }
 }

@@ -96,7 +96,8 @@ fn noise(basis: NoiseBasis) -> Medium {
         1.0,
         unit(),
         Transform::translate(Vec3::new(0.2, -0.1, 0.0)),
-        DEFAULT_MAJORANT_RES,
+        // 8³ rather than 16³ keeps the (dense-sampled) majorant build fast in tests.
+        [8, 8, 8],
     )
     .unwrap();
     Medium::Procedural(m)
