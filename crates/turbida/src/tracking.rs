@@ -4,9 +4,9 @@
 //!
 //! Distances are sampled with the majorant of the *hero* wavelength (index 0), as pbrt-v4;
 //! the other wavelengths are carried with weights T_maj(λ)/T_maj(λ₀)-style ratios, so every
-//! estimator here is unbiased at all four wavelengths as long as σ_maj(λ₀) > 0 wherever some
-//! σ_maj(λ) > 0 (true for grey majorants; a spectral majorant that vanishes at λ₀ alone gives
-//! the majorant transmittance exp(−∫σ_maj) for the others, as in pbrt-v4).
+//! estimator here is unbiased at all four wavelengths as long as `σ_maj(λ₀)` > 0 wherever some
+//! `σ_maj(λ)` > 0 (true for grey majorants; a spectral majorant that vanishes at λ₀ alone gives
+//! the majorant transmittance `exp(−∫σ_maj)` for the others, as in pbrt-v4).
 
 use crate::math::{Ray, Vec3};
 use crate::medium::{Medium, MediumProperties};
@@ -15,8 +15,8 @@ use crate::spectrum::{SampledSpectrum, SampledWavelengths};
 use std::ops::ControlFlow;
 
 /// Samples tentative collisions along `ray` up to `t_max` against the medium's majorants and
-/// calls `callback(p, properties, sigma_maj, T_maj, rng)` at each; T_maj is the majorant
-/// transmittance since the previous collision (or the ray start). Returns T_maj from the last
+/// calls `callback(p, properties, sigma_maj, T_maj, rng)` at each; `T_maj` is the majorant
+/// transmittance since the previous collision (or the ray start). Returns `T_maj` from the last
 /// collision to `t_max`, or 1 if the callback returned `Break` (pbrt-v4 `SampleT_maj`).
 ///
 /// `u` drives the first distance; later ones come from `rng`. `ray.d` need not be unit
@@ -84,19 +84,19 @@ where
 /// Control variate for [`transmittance_ratio_tracking`].
 #[derive(Clone, Copy, Debug, PartialEq, Default)]
 pub enum ControlVariate {
-    /// Plain ratio tracking against σ_maj.
+    /// Plain ratio tracking against `σ_maj`.
     #[default]
     None,
-    /// Residual ratio tracking (Novák et al. 2014, §5) with control σ_c = f·σ_maj per
-    /// majorant segment, f in [0, 1]: exp(−σ_c·Δt) is analytic, and the residual σt − σ_c ∈
-    /// [−σ_c, σ_maj − σ_c] is tracked against μ = max(σ_c, σ_maj − σ_c), so f = ½ halves the
-    /// density lookups. Weights 1 − (σt − σ_c)/μ lie in [0, 2]: unbiased, never negative.
+    /// Residual ratio tracking (Novák et al. 2014, §5) with control `σ_c` = `f·σ_maj` per
+    /// majorant segment, f in [0, 1]: `exp(−σ_c·Δt)` is analytic, and the residual σt − `σ_c` ∈
+    /// [−`σ_c`, `σ_maj` − `σ_c`] is tracked against μ = `max(σ_c`, `σ_maj` − `σ_c`), so f = ½ halves the
+    /// density lookups. Weights 1 − (σt − `σ_c)/μ` lie in [0, 2]: unbiased, never negative.
     MajorantFraction(f32),
 }
 
 /// Unbiased transmittance estimate along `ray` over `[0, t_max]` by ratio tracking, at all
 /// four wavelengths (pbrt-v4 `TraceTransmittance` without its MIS bookkeeping):
-/// T̂ = Π_i T_maj,i(λ)·σ_n(x_i, λ)/(T_maj,i(λ₀)·σ_maj(λ₀)) · T_maj,end(λ)/T_maj,end(λ₀).
+/// T̂ = `Π_i` `T_maj,i(λ)·σ_n(x_i`, `λ)/(T_maj,i(λ₀)·σ_maj(λ₀)`) · `T_maj,end(λ)/T_maj,end(λ₀)`.
 pub fn transmittance_ratio_tracking(
     ray: &Ray,
     t_max: f32,
@@ -136,7 +136,7 @@ pub fn transmittance_ratio_tracking(
 }
 
 /// Residual ratio tracking (see [`ControlVariate::MajorantFraction`]). Its own loop, since the
-/// tentative collisions follow μ rather than σ_maj.
+/// tentative collisions follow μ rather than `σ_maj`.
 fn residual_ratio_tracking(
     ray: &Ray,
     t_max: f32,
@@ -195,7 +195,7 @@ fn residual_ratio_tracking(
 
 /// Delta-tracking (track-length) transmittance estimate: 0 if a real collision happens at the
 /// hero wavelength, else the spectral weights that make the other wavelengths unbiased too
-/// (1 at λ₀). Null collisions happen with probability σ_n(λ₀)/σ_maj(λ₀).
+/// (1 at λ₀). Null collisions happen with probability `σ_n(λ₀)/σ_maj(λ₀)`.
 pub fn transmittance_delta_tracking(
     ray: &Ray,
     t_max: f32,
@@ -310,11 +310,11 @@ mod tests {
         SampledWavelengths::fixed([420.0, 510.0, 600.0, 690.0])
     }
 
+    /// An estimator under test: (ray, `t_max`, rng, medium) → T̂.
+    type Estimator = fn(&Ray, f32, &mut Pcg32, &Medium) -> SampledSpectrum;
+
     /// The three estimators under test.
-    fn estimators() -> [(
-        &'static str,
-        fn(&Ray, f32, &mut Pcg32, &Medium) -> SampledSpectrum,
-    ); 3] {
+    fn estimators() -> [(&'static str, Estimator); 3] {
         [
             ("ratio", |r, t, g, m| {
                 transmittance_ratio_tracking(r, t, g, &wl(), m, ControlVariate::None)
@@ -335,7 +335,7 @@ mod tests {
         ]
     }
 
-    /// Checks every estimator on every (ray, t_max, exact T per wavelength); `check_all`
+    /// Checks every estimator on every (ray, `t_max`, exact T per wavelength); `check_all`
     /// tests all 4 wavelengths, else only the hero one.
     fn check(name: &str, medium: &Medium, cases: &[(Ray, f32, [f64; 4])], check_all: bool) {
         for (est_name, est) in estimators() {

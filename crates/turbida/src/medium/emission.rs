@@ -3,8 +3,8 @@
 //!
 //! Le is radiance; the RTE source term is σa·Le (pbrt-v4; see [`super`] module docs).
 //! Temperature grids follow pbrt-v4 `GridMedium` (`temperature`, `temperatureoffset`,
-//! `temperaturescale`, `Lescale`): T = (grid − offset)·temperature_scale, and
-//! Le(λ) = scale · B(λ, T)/B(λ_peak, T), Planck's law normalised to peak 1
+//! `temperaturescale`, `Lescale`): T = (grid − `offset)·temperature_scale`, and
+//! Le(λ) = scale · B(λ, `T)/B(λ_peak`, T), Planck's law normalised to peak 1
 //! ([`Spectrum::Blackbody`]), so the colour of fire comes from the Planck spectrum itself, not
 //! from an RGB approximation. Temperatures at or below [`Emission::MIN_TEMPERATURE`] emit
 //! nothing (pbrt-v4 uses the same 100 K cut-off).

@@ -3,8 +3,8 @@
 //! pbrt-v4 `uniformgrid` / `rgbgrid`).
 //!
 //! Parameters ([`GridMediumDesc`]):
-//! * `sigma_t`: [`GridSigmaT::Density`] σt = scale·density(p)·sigma_t(λ), or
-//!   [`GridSigmaT::Rgb`] σt = scale·upsample_unbounded(rgb(p))(λ) — Mitsuba's
+//! * `sigma_t`: [`GridSigmaT::Density`] σt = `scale·density(p)·sigma_t(λ)`, or
+//!   [`GridSigmaT::Rgb`] σt = `scale·upsample_unbounded(rgb(p))(λ)` — Mitsuba's
 //!   `hetero_spectral_sigmat` (a 3-channel `.vol` used as σt);
 //! * `albedo`: constant spectrum, grey grid, or RGB grid (upsampled per voxel with
 //!   `RgbKind::Albedo`); σs = albedo·σt, σa = σt − σs;
@@ -29,7 +29,7 @@ use glam::Vec3;
 /// Where σt comes from.
 #[derive(Clone, Debug, PartialEq)]
 pub enum GridSigmaT {
-    /// σt = scale·density·sigma_t(λ).
+    /// σt = `scale·density·sigma_t(λ)`.
     Density {
         /// The density grid.
         density: VoxelGrid,
@@ -159,7 +159,7 @@ impl GridMedium {
     /// Validates `desc` and builds the majorant grid.
     pub fn new(desc: GridMediumDesc) -> Result<Self, String> {
         validate_non_negative("grid medium scale", desc.scale)?;
-        if desc.bounds.is_empty() || !(desc.bounds.diagonal().min_element() > 0.0) {
+        if !super::majorant::has_positive_extent(&desc.bounds) {
             return Err(format!(
                 "grid medium bounds: expected a box of positive extent, got {:?}",
                 desc.bounds
@@ -167,7 +167,7 @@ impl GridMedium {
         }
         match &desc.sigma_t {
             GridSigmaT::Density { sigma_t, .. } => {
-                validate_spectrum("grid medium sigma_t", sigma_t)?
+                validate_spectrum("grid medium sigma_t", sigma_t)?;
             }
             GridSigmaT::Rgb(_) => {}
         }

@@ -4,7 +4,7 @@
 //! Parameters: either (`sigma_a`, `sigma_s`) or Mitsuba's (`sigma_t`, `albedo`), each a
 //! [`Spectrum`] (RGB σt via `RgbKind::Unbounded`, RGB albedo via `RgbKind::Albedo`), times
 //! `scale` (1/scene-unit per unit of the spectrum); optional constant emission Le.
-//! Mitsuba semantics: σt = scale·sigma_t, σs = albedo·σt, σa = σt − σs.
+//! Mitsuba semantics: σt = `scale·sigma_t`, σs = albedo·σt, σa = σt − σs.
 
 use super::{
     MajorantIter, MajorantSegment, MediumProperties, validate_non_negative, validate_spectrum,
@@ -50,7 +50,7 @@ impl HomogeneousMedium {
             le: None,
         })
     }
-    /// From extinction and albedo times `scale` (Mitsuba: σt = scale·sigma_t, σs = albedo·σt).
+    /// From extinction and albedo times `scale` (Mitsuba: σt = `scale·sigma_t`, σs = albedo·σt).
     pub fn from_sigma_t_albedo(
         sigma_t: Spectrum,
         albedo: Spectrum,
@@ -112,7 +112,7 @@ impl HomogeneousMedium {
             le,
         }
     }
-    /// One segment `[0, t_max]` with σ_maj = σt (scaled by |d| so it is per unit of t).
+    /// One segment `[0, t_max]` with `σ_maj` = σt (scaled by |d| so it is per unit of t).
     #[must_use]
     pub fn majorants(&self, ray: &Ray, t_max: f32, wl: &SampledWavelengths) -> MajorantIter<'_> {
         let (sigma_a, sigma_s) = self.coefficients(wl);

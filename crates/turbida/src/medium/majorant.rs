@@ -2,7 +2,7 @@
 //! `DDAMajorantIterator`; Amanatides & Woo 1987).
 //!
 //! Each cell stores an upper bound of the (unscaled) density over the cell; a ray yields one
-//! [`MajorantSegment`] per cell it crosses, with σ_maj = (per-medium multiplier) · cell value.
+//! [`MajorantSegment`] per cell it crosses, with `σ_maj` = (per-medium multiplier) · cell value.
 
 use super::MajorantSegment;
 use super::grid::VoxelGrid;
@@ -12,6 +12,12 @@ use glam::Vec3;
 
 /// Default majorant resolution, as pbrt-v4 (`MajorantGrid` 16³).
 pub const DEFAULT_MAJORANT_RES: [usize; 3] = [16, 16, 16];
+
+/// Whether a box is non-empty, finite-or-not, with every side > 0 (NaN sides fail).
+pub(crate) fn has_positive_extent(b: &Bounds3) -> bool {
+    let e = b.diagonal().min_element();
+    !b.is_empty() && e.partial_cmp(&0.0) == Some(std::cmp::Ordering::Greater)
+}
 
 /// Upper bounds of a density over the cells of a regular grid on `bounds` (medium space).
 #[derive(Clone, Debug, PartialEq)]
@@ -33,7 +39,7 @@ impl MajorantGrid {
                 "majorant grid: every dimension must be >= 1, got {res:?}"
             ));
         }
-        if bounds.is_empty() || !(bounds.diagonal().min_element() > 0.0) {
+        if !has_positive_extent(&bounds) {
             return Err(format!(
                 "majorant grid: bounds must have positive extent, got {bounds:?}"
             ));
@@ -194,15 +200,15 @@ impl<'a> DdaIter<'a> {
     }
     /// The next cell's segment, or `None` once the DDA has left the grid.
     fn next_cell(&mut self) -> Option<MajorantSegment> {
+        // Which axis is crossed first: index a table with the three pairwise comparisons.
+        const CMP_TO_AXIS: [usize; 8] = [2, 1, 2, 1, 2, 2, 0, 0];
         if self.t_min >= self.t_max {
             return None;
         }
-        // Which axis is crossed first: index a table with the three pairwise comparisons.
         let n = &self.next_crossing;
         let bits = (usize::from(n[0] < n[1]) << 2)
             + (usize::from(n[0] < n[2]) << 1)
             + usize::from(n[1] < n[2]);
-        const CMP_TO_AXIS: [usize; 8] = [2, 1, 2, 1, 2, 2, 0, 0];
         let axis = CMP_TO_AXIS[bits];
         let [x, y, z] = self.voxel.map(|v| v as usize);
         let sigma_maj = self.sigma_t * self.grid.cell(x, y, z);

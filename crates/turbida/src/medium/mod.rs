@@ -6,7 +6,7 @@
 //!
 //! * [`Medium::sample_point`]: the coefficients at one render-space point, and
 //! * [`Medium::majorants`]: a [`MajorantIter`] of [`MajorantSegment`]s, piecewise-constant
-//!   upper bounds σ_maj ≥ σt over the ray,
+//!   upper bounds `σ_maj` ≥ σt over the ray,
 //!
 //! and the one tracking routine [`crate::tracking::sample_t_maj`] turns those into tentative
 //! collisions for the integrator. Phase functions are not part of a medium: the scene pairs
@@ -69,7 +69,7 @@ impl MediumProperties {
     }
 }
 
-/// A ray interval `[t_min, t_max)` over which σ_maj bounds σt at every wavelength.
+/// A ray interval `[t_min, t_max)` over which `σ_maj` bounds σt at every wavelength.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct MajorantSegment {
     /// Start of the interval (ray parameter).
@@ -131,7 +131,7 @@ impl Medium {
         }
     }
     /// Majorant segments covering `[0, t_max]` of the render-space `ray` (t in the ray's own
-    /// parametrisation; σ_maj per unit of t only if `ray.d` is unit length, which
+    /// parametrisation; `σ_maj` per unit of t only if `ray.d` is unit length, which
     /// [`crate::tracking::sample_t_maj`] ensures). Regions not covered have σt = 0.
     #[must_use]
     pub fn majorants(&self, ray: &Ray, t_max: f32, wl: &SampledWavelengths) -> MajorantIter<'_> {

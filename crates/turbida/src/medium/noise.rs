@@ -104,7 +104,7 @@ impl FbmNoise {
             ));
         }
         // Permutation of 0..=255 (Fisher–Yates), doubled to avoid index wrapping.
-        let mut rng = Pcg32::new(seed, 0x6e6f_6973_65);
+        let mut rng = Pcg32::new(seed, 0x006e_6f69_7365);
         let mut p: Vec<u8> = (0..=255).collect();
         for i in (1..256).rev() {
             let j = (rng.next_u32() % (i as u32 + 1)) as usize;

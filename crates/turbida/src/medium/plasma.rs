@@ -79,7 +79,9 @@ impl Plasma {
                 (a.min(x), b.max(x))
             });
         let span = (hi - lo).max(f32::MIN_POSITIVE);
-        v.iter_mut().for_each(|x| *x = (*x - lo) / span);
+        for x in &mut v {
+            *x = (*x - lo) / span;
+        }
         Ok(Self {
             lattice: VoxelGrid::new("plasma lattice", [n; 3], v)?,
         })

@@ -1,4 +1,4 @@
-//! Procedural medium: σa = scale·density(p)·sigma_a(λ), σs = scale·density(p)·sigma_s(λ)
+//! Procedural medium: σa = `scale·density(p)·sigma_a(λ)`, σs = `scale·density(p)·sigma_s(λ)`
 //! inside a medium-space box, vacuum outside (pbrt-v4 `CloudMedium` shape), optional
 //! constant emission Le; bounded by its own [`MajorantGrid`] of the density's conservative
 //! cell maxima ([`Density::max_over`]).
@@ -73,10 +73,7 @@ impl ProceduralMedium {
         validate_spectrum("procedural medium sigma_a", &sigma_a)?;
         validate_spectrum("procedural medium sigma_s", &sigma_s)?;
         validate_non_negative("procedural medium scale", scale)?;
-        if bounds.is_empty()
-            || !bounds.diagonal().is_finite()
-            || !(bounds.diagonal().min_element() > 0.0)
-        {
+        if !bounds.diagonal().is_finite() || !super::majorant::has_positive_extent(&bounds) {
             return Err(format!(
                 "procedural medium bounds: expected a finite box of positive extent, got {bounds:?}"
             ));

@@ -9,7 +9,7 @@ use glam::Vec3;
 use std::path::PathBuf;
 
 /// Fixed seed of the property tests.
-const SEED: u64 = 0x6d65_6469_61;
+const SEED: u64 = 0x006d_6564_6961;
 /// Random rays per property test.
 const N_RAYS: usize = 300;
 /// Random points per majorant segment.
