@@ -12,13 +12,16 @@ pub mod io;
 pub mod light;
 pub mod material;
 pub mod math;
+pub mod medium;
 pub mod mitsuba;
+pub mod phase;
 pub mod sampler;
 pub mod sampling;
 pub mod scene;
 pub mod shape;
 pub mod spectrum;
 pub mod texture;
+pub mod tracking;
 
 pub use error::{Error, Result};
 
