@@ -73,14 +73,24 @@ fn parse_defines(defs: &[String]) -> anyhow::Result<Vec<(String, String)>> {
 
 /// Refuse an output path we cannot write *before* spending minutes rendering.
 fn check_output_path(p: &Path) -> anyhow::Result<()> {
-    let ext = p.extension().and_then(|e| e.to_str()).map(str::to_ascii_lowercase);
+    let ext = p
+        .extension()
+        .and_then(|e| e.to_str())
+        .map(str::to_ascii_lowercase);
     match ext.as_deref() {
         Some("exr" | "png" | "pfm") => {}
-        _ => bail!("{}: unsupported output format; expected a .exr, .png or .pfm file name", p.display()),
+        _ => bail!(
+            "{}: unsupported output format; expected a .exr, .png or .pfm file name",
+            p.display()
+        ),
     }
     if let Some(dir) = p.parent().filter(|d| !d.as_os_str().is_empty()) {
         if !dir.is_dir() {
-            bail!("{}: the folder {} does not exist", p.display(), dir.display());
+            bail!(
+                "{}: the folder {} does not exist",
+                p.display(),
+                dir.display()
+            );
         }
     }
     Ok(())

@@ -32,15 +32,23 @@ impl Filter {
     /// A Gaussian filter of standard deviation `stddev` pixels.
     pub fn gaussian(stddev: f32) -> Result<Self, String> {
         if !(stddev.is_finite() && stddev > 0.0) {
-            return Err(format!("gaussian stddev must be a positive number, got {stddev}"));
+            return Err(format!(
+                "gaussian stddev must be a positive number, got {stddev}"
+            ));
         }
         let r = 4.0 * stddev;
         // Mitsuba subtracts the value at the radius so the filter reaches 0 there.
-        let g = |x: f32| ((-x * x / (2.0 * stddev * stddev)).exp() - (-r * r / (2.0 * stddev * stddev)).exp()).max(0.0);
+        let g = |x: f32| {
+            ((-x * x / (2.0 * stddev * stddev)).exp() - (-r * r / (2.0 * stddev * stddev)).exp())
+                .max(0.0)
+        };
         let f: Vec<f32> = (0..GAUSSIAN_TABLE_SIZE)
             .map(|i| g(-r + 2.0 * r * (i as f32 + 0.5) / GAUSSIAN_TABLE_SIZE as f32))
             .collect();
-        Ok(Self::Gaussian { stddev, table: PiecewiseConstant1D::new(&f) })
+        Ok(Self::Gaussian {
+            stddev,
+            table: PiecewiseConstant1D::new(&f),
+        })
     }
 
     /// Radius in pixels.
@@ -71,7 +79,11 @@ impl Filter {
 
 /// Inverse CDF of the unit tent on [−1, 1].
 fn sample_tent(u: f32) -> f32 {
-    if u < 0.5 { -1.0 + (2.0 * u).sqrt() } else { 1.0 - (2.0 - 2.0 * u).sqrt() }
+    if u < 0.5 {
+        -1.0 + (2.0 * u).sqrt()
+    } else {
+        1.0 - (2.0 - 2.0 * u).sqrt()
+    }
 }
 
 #[cfg(test)]
@@ -86,7 +98,11 @@ mod tests {
     fn filter_offsets_have_the_filters_variance() {
         // Box: var 1/12; tent: 1/6; Gaussian: ≈ σ² (truncation at 4σ changes it by < 0.1%).
         let mut rng = Pcg32::new(5, 0);
-        for (f, var) in [(Filter::Box, 1.0 / 12.0), (Filter::Tent, 1.0 / 6.0), (Filter::gaussian(0.5).unwrap(), 0.25)] {
+        for (f, var) in [
+            (Filter::Box, 1.0 / 12.0),
+            (Filter::Tent, 1.0 / 6.0),
+            (Filter::gaussian(0.5).unwrap(), 0.25),
+        ] {
             let mut m2 = 0.0f64;
             let mut m1 = 0.0f64;
             for _ in 0..N {

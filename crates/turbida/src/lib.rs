@@ -30,25 +30,37 @@ use std::path::Path;
 /// Load and build a scene file: `.json` (native) or `.xml` (Mitsuba 3, with `defines`
 /// overriding its `<default>` parameters).
 pub fn load_file(path: &Path, defines: &[(String, String)]) -> Result<scene::Scene> {
-    let ext = path.extension().and_then(|e| e.to_str()).map(str::to_ascii_lowercase);
-    let base = path.parent().filter(|p| !p.as_os_str().is_empty()).unwrap_or(Path::new("."));
+    let ext = path
+        .extension()
+        .and_then(|e| e.to_str())
+        .map(str::to_ascii_lowercase);
+    let base = path
+        .parent()
+        .filter(|p| !p.as_os_str().is_empty())
+        .unwrap_or(Path::new("."));
     match ext.as_deref() {
         Some("json") => {
-            let text = std::fs::read_to_string(path)
-                .map_err(|e| Error::Io { path: path.to_path_buf(), message: format!("cannot read the scene file: {e}") })?;
+            let text = std::fs::read_to_string(path).map_err(|e| Error::Io {
+                path: path.to_path_buf(),
+                message: format!("cannot read the scene file: {e}"),
+            })?;
             let desc = scene::SceneDesc::from_json_str(&text, Some(path))?;
             scene::build(&desc, Some(base), Some(path))
         }
         Some("xml") => {
             if !path.is_file() {
-                return Err(Error::Io { path: path.to_path_buf(), message: "no such scene file".into() });
+                return Err(Error::Io {
+                    path: path.to_path_buf(),
+                    message: "no such scene file".into(),
+                });
             }
             let desc = mitsuba::load_mitsuba_xml(path, defines)?;
             scene::build(&desc, Some(base), Some(path))
         }
         _ => Err(Error::Io {
             path: path.to_path_buf(),
-            message: "unknown scene format; expected a .json (turbida) or .xml (Mitsuba 3) file".into(),
+            message: "unknown scene format; expected a .json (turbida) or .xml (Mitsuba 3) file"
+                .into(),
         }),
     }
 }

@@ -23,7 +23,12 @@ pub struct IntegratorSettings {
 
 impl Default for IntegratorSettings {
     fn default() -> Self {
-        Self { kind: IntegratorKind::Path, max_depth: u32::MAX, rr_depth: 5, hide_emitters: false }
+        Self {
+            kind: IntegratorKind::Path,
+            max_depth: u32::MAX,
+            rr_depth: 5,
+            hide_emitters: false,
+        }
     }
 }
 

@@ -11,7 +11,13 @@ use crate::spectrum::{SampledSpectrum, SampledWavelengths};
 
 /// Radiance arriving at the camera along `ray` (which starts at the camera, `t_max` = far
 /// clip), at wavelengths `wl`.
-pub fn path_li(scene: &Scene, mut ray: Ray, t_max: f32, wl: &SampledWavelengths, sampler: &mut Sampler) -> SampledSpectrum {
+pub fn path_li(
+    scene: &Scene,
+    mut ray: Ray,
+    t_max: f32,
+    wl: &SampledWavelengths,
+    sampler: &mut Sampler,
+) -> SampledSpectrum {
     let settings = &scene.integrator;
     let mut l = SampledSpectrum::ZERO;
     let mut beta = SampledSpectrum::ONE;
@@ -19,12 +25,19 @@ pub fn path_li(scene: &Scene, mut ray: Ray, t_max: f32, wl: &SampledWavelengths,
     // path of `depth + 1` segments.
     let mut depth: u32 = 0;
     let mut specular_bounce = true;
-    let mut prev_ctx = LightSampleContext { p: ray.o, n: crate::math::Vec3::ZERO };
+    let mut prev_ctx = LightSampleContext {
+        p: ray.o,
+        n: crate::math::Vec3::ZERO,
+    };
     let mut prev_bsdf_pdf = 0.0f32;
     let mut eta_scale = 1.0f32;
     let mut t_max = t_max;
     let n_lights = scene.lights.len();
-    let light_select_pdf = if n_lights > 0 { 1.0 / n_lights as f32 } else { 0.0 };
+    let light_select_pdf = if n_lights > 0 {
+        1.0 / n_lights as f32
+    } else {
+        0.0
+    };
 
     loop {
         let Some((shape_id, hit)) = scene.aggregate.intersect(&ray, t_max) else {
@@ -41,7 +54,10 @@ pub fn path_li(scene: &Scene, mut ray: Ray, t_max: f32, wl: &SampledWavelengths,
                 let w = if specular_bounce {
                     1.0
                 } else {
-                    power_heuristic(prev_bsdf_pdf, light_select_pdf * light.pdf_li(&prev_ctx, ray.d, ray.o, ray.d))
+                    power_heuristic(
+                        prev_bsdf_pdf,
+                        light_select_pdf * light.pdf_li(&prev_ctx, ray.d, ray.o, ray.d),
+                    )
                 };
                 l += beta * le * w;
             }
@@ -60,7 +76,10 @@ pub fn path_li(scene: &Scene, mut ray: Ray, t_max: f32, wl: &SampledWavelengths,
                     let w = if specular_bounce {
                         1.0
                     } else {
-                        power_heuristic(prev_bsdf_pdf, light_select_pdf * light.pdf_li(&prev_ctx, ray.d, hit.p, hit.ng))
+                        power_heuristic(
+                            prev_bsdf_pdf,
+                            light_select_pdf * light.pdf_li(&prev_ctx, ray.d, hit.p, hit.ng),
+                        )
                     };
                     l += beta * le * w;
                 }
@@ -87,8 +106,12 @@ pub fn path_li(scene: &Scene, mut ray: Ray, t_max: f32, wl: &SampledWavelengths,
 
         // Next-event estimation.
         if n_lights > 0 && flags.is_non_specular() {
-            let ctx = LightSampleContext { p: hit.p, n: hit.ns };
-            let (light_index, _) = crate::sampling::sample_discrete_uniform(sampler.get_1d(), n_lights);
+            let ctx = LightSampleContext {
+                p: hit.p,
+                n: hit.ns,
+            };
+            let (light_index, _) =
+                crate::sampling::sample_discrete_uniform(sampler.get_1d(), n_lights);
             let u_light = sampler.get_2d();
             let uc = sampler.get_1d();
             let light = &scene.lights[light_index];
@@ -107,7 +130,10 @@ pub fn path_li(scene: &Scene, mut ray: Ray, t_max: f32, wl: &SampledWavelengths,
                             let w = if ls.is_delta {
                                 1.0
                             } else {
-                                power_heuristic(light_pdf, bsdf.pdf(wo, wi, TransportMode::Radiance))
+                                power_heuristic(
+                                    light_pdf,
+                                    bsdf.pdf(wo, wi, TransportMode::Radiance),
+                                )
                             };
                             l += beta * f * ls.l * (w / light_pdf);
                         }
@@ -122,7 +148,9 @@ pub fn path_li(scene: &Scene, mut ray: Ray, t_max: f32, wl: &SampledWavelengths,
         // Continue the path by sampling the BSDF.
         let uc = sampler.get_1d();
         let u = sampler.get_2d();
-        let Some(bs) = bsdf.sample_f(wo, uc, u, TransportMode::Radiance) else { break };
+        let Some(bs) = bsdf.sample_f(wo, uc, u, TransportMode::Radiance) else {
+            break;
+        };
         if bs.pdf <= 0.0 || bs.f.is_zero() {
             break;
         }
@@ -130,7 +158,10 @@ pub fn path_li(scene: &Scene, mut ray: Ray, t_max: f32, wl: &SampledWavelengths,
         beta *= bs.f * (bs.wi.z.abs() / bs.pdf);
         specular_bounce = bs.flags.is_specular();
         prev_bsdf_pdf = bs.pdf;
-        prev_ctx = LightSampleContext { p: hit.p, n: hit.ns };
+        prev_ctx = LightSampleContext {
+            p: hit.p,
+            n: hit.ns,
+        };
         if bs.flags.contains(crate::bsdf::BsdfFlags::TRANSMISSION) {
             eta_scale *= bs.eta * bs.eta;
         }

@@ -53,14 +53,22 @@ pub struct RenderOutput {
 const PASS_SPP: u32 = 16;
 
 /// Render `scene` to linear RGB.
-pub fn render(scene: &Scene, opts: &RenderOptions, progress: &Progress) -> crate::Result<RenderOutput> {
+pub fn render(
+    scene: &Scene,
+    opts: &RenderOptions,
+    progress: &Progress,
+) -> crate::Result<RenderOutput> {
     let spp = opts.spp.unwrap_or(scene.sampler.spp);
     if spp == 0 {
-        return Err(crate::Error::Options("the sample count must be at least 1".into()));
+        return Err(crate::Error::Options(
+            "the sample count must be at least 1".into(),
+        ));
     }
     let seed = opts.seed.unwrap_or(scene.sampler.seed);
     let (w, h) = (scene.film.width as usize, scene.film.height as usize);
-    progress.samples_total.store(w as u64 * h as u64 * u64::from(spp), Ordering::Relaxed);
+    progress
+        .samples_total
+        .store(w as u64 * h as u64 * u64::from(spp), Ordering::Relaxed);
     progress.samples_done.store(0, Ordering::Relaxed);
     let pool = rayon::ThreadPoolBuilder::new()
         .num_threads(opts.threads.unwrap_or(0))
@@ -93,10 +101,14 @@ pub fn render(scene: &Scene, opts: &RenderOptions, progress: &Progress) -> crate
                     }
                 }
                 nonfinite.fetch_add(bad, Ordering::Relaxed);
-                progress.samples_done.fetch_add(w as u64 * u64::from(pass), Ordering::Relaxed);
+                progress
+                    .samples_done
+                    .fetch_add(w as u64 * u64::from(pass), Ordering::Relaxed);
             });
             done_spp += pass;
-            if progress.cancel.load(Ordering::Relaxed) || opts.time_limit.is_some_and(|t| start.elapsed() >= t) {
+            if progress.cancel.load(Ordering::Relaxed)
+                || opts.time_limit.is_some_and(|t| start.elapsed() >= t)
+            {
                 break;
             }
         }
@@ -104,11 +116,20 @@ pub fn render(scene: &Scene, opts: &RenderOptions, progress: &Progress) -> crate
     let mut image = Image::new(w, h);
     let inv = 1.0 / f64::from(done_spp.max(1));
     for (i, px) in sum.iter().enumerate() {
-        let xyz = Vec3::new((px[0] * inv) as f32, (px[1] * inv) as f32, (px[2] * inv) as f32);
+        let xyz = Vec3::new(
+            (px[0] * inv) as f32,
+            (px[1] * inv) as f32,
+            (px[2] * inv) as f32,
+        );
         let rgb = xyz_to_linear_srgb(xyz);
         image.data[i] = [rgb.x, rgb.y, rgb.z];
     }
-    Ok(RenderOutput { image, spp: done_spp, nonfinite_samples: nonfinite.into_inner(), elapsed: start.elapsed() })
+    Ok(RenderOutput {
+        image,
+        spp: done_spp,
+        nonfinite_samples: nonfinite.into_inner(),
+        elapsed: start.elapsed(),
+    })
 }
 
 /// One camera sample of pixel (x, y): XYZ of its radiance estimate.
@@ -121,11 +142,15 @@ fn sample_pixel(scene: &Scene, x: usize, y: usize, sampler: &mut crate::sampler:
         (y as f32 + 0.5 + offset.y) / scene.film.height as f32,
     );
     let u_lens = sampler.get_2d();
-    let Some(cr) = scene.camera.generate_ray(p_film, u_lens) else { return Vec3::ZERO };
+    let Some(cr) = scene.camera.generate_ray(p_film, u_lens) else {
+        return Vec3::ZERO;
+    };
     let ray = crate::math::Ray::new(cr.ray.at(cr.t_min), cr.ray.d);
     let t_max = cr.t_max - cr.t_min;
     let l = match scene.integrator.kind {
-        IntegratorKind::Path | IntegratorKind::Volpath => super::path_li(scene, ray, t_max, &wl, sampler),
+        IntegratorKind::Path | IntegratorKind::Volpath => {
+            super::path_li(scene, ray, t_max, &wl, sampler)
+        }
     };
     to_xyz(&(l * cr.weight), &wl)
 }

@@ -122,17 +122,14 @@ mod tests {
             n: Vec3::ZERO,
         };
         let n_ok = std::cell::Cell::new(0usize);
-        let t = Chi2Test::new(SphericalDomain, RES, N_SAMPLES, SEED).with_subdivisions(SILHOUETTE_SUB);
+        let t =
+            Chi2Test::new(SphericalDomain, RES, N_SAMPLES, SEED).with_subdivisions(SILHOUETTE_SUB);
         let r = t.run(
             |u| {
                 let s = l.sample_li(&ctx, u, 0.5, &wl())?;
                 n_ok.set(n_ok.get() + 1);
                 // The pdf reported must equal pdf_li at the sampled point.
-                let pdf = l.pdf_li(
-                    &ctx,
-                    s.p_light,
-                    (s.p_light - SPHERE_C).normalize(),
-                );
+                let pdf = l.pdf_li(&ctx, s.p_light, (s.p_light - SPHERE_C).normalize());
                 assert!(
                     (pdf - s.pdf).abs() <= 1e-3 * s.pdf,
                     "pdf {} vs pdf_li {pdf}",

@@ -14,7 +14,10 @@ impl IndependentSampler {
     /// With a scene seed.
     #[must_use]
     pub fn new(seed: u32) -> Self {
-        Self { seed, rng: Pcg32::new(0, 0) }
+        Self {
+            seed,
+            rng: Pcg32::new(0, 0),
+        }
     }
     /// Reseed for one pixel sample.
     pub fn start_pixel_sample(&mut self, x: u32, y: u32, index: u32) {

@@ -65,7 +65,10 @@ mod tests {
 
     #[test]
     fn samples_depend_only_on_pixel_index_seed() {
-        for mut s in [Sampler::Independent(IndependentSampler::new(7)), Sampler::Sobol(SobolSampler::new(7))] {
+        for mut s in [
+            Sampler::Independent(IndependentSampler::new(7)),
+            Sampler::Sobol(SobolSampler::new(7)),
+        ] {
             let a = draw(&mut s, 3, 4, 5);
             let _ = draw(&mut s, 9, 9, 1);
             let b = draw(&mut s, 3, 4, 5);

@@ -20,7 +20,13 @@ impl SobolSampler {
     /// With a scene seed.
     #[must_use]
     pub fn new(seed: u32) -> Self {
-        Self { seed, pixel_seed: 0, index: 0, dim: 0, pad: Pcg32::new(0, 0) }
+        Self {
+            seed,
+            pixel_seed: 0,
+            index: 0,
+            dim: 0,
+            pad: Pcg32::new(0, 0),
+        }
     }
     /// Prepare one pixel sample.
     pub fn start_pixel_sample(&mut self, x: u32, y: u32, index: u32) {
@@ -36,7 +42,8 @@ impl SobolSampler {
         self.dim += 1;
         if d < sobol_burley::NUM_DIMENSIONS {
             // Re-seeding per dimension decorrelates dimensions (Burley 2020 §4).
-            sobol_burley::sample(self.index, d, self.pixel_seed ^ d.wrapping_mul(0x9e37_79b9)).min(1.0 - f32::EPSILON / 2.0)
+            sobol_burley::sample(self.index, d, self.pixel_seed ^ d.wrapping_mul(0x9e37_79b9))
+                .min(1.0 - f32::EPSILON / 2.0)
         } else {
             self.pad.uniform()
         }

@@ -44,12 +44,19 @@ impl Chi2Result {
     /// Panic with a readable table if the test fails at level `alpha`, if any sample was bad,
     /// or if the pdf does not integrate to the fraction of accepted samples.
     pub fn assert_pass(&self, alpha: f64, what: &str) {
-        assert!(self.bad_samples == 0, "{what}: {} samples with non-finite direction or zero pdf", self.bad_samples);
+        assert!(
+            self.bad_samples == 0,
+            "{what}: {} samples with non-finite direction or zero pdf",
+            self.bad_samples
+        );
         if self.p_value < alpha {
             let mut s = String::new();
             let cols = self.observed.len().min(8);
             for i in 0..cols {
-                s += &format!("  bin {i}: observed {:.1} expected {:.1}\n", self.observed[i], self.expected[i]);
+                s += &format!(
+                    "  bin {i}: observed {:.1} expected {:.1}\n",
+                    self.observed[i], self.expected[i]
+                );
             }
             panic!(
                 "{what}: χ² = {:.2}, dof = {}, p = {:.3e} < α = {alpha}\n{s}",
@@ -63,7 +70,12 @@ impl Chi2Test {
     /// A test with `res = (n_cos_theta, n_phi)` bins and `n_samples` samples from `seed`.
     #[must_use]
     pub fn new(_domain: SphericalDomain, res: (usize, usize), n_samples: usize, seed: u64) -> Self {
-        Self { res, sub: 8, n_samples, seed }
+        Self {
+            res,
+            sub: 8,
+            n_samples,
+            seed,
+        }
     }
 
     /// Integrate the pdf over each cell on a `sub`×`sub` midpoint grid (default 8). Raise it
@@ -86,7 +98,11 @@ impl Chi2Test {
     }
 
     /// Draw samples with `sample(u)` and compare with `pdf(w)` (per steradian).
-    pub fn run(&self, sample: impl Fn(Vec2) -> Option<Vec3>, pdf: impl Fn(Vec3) -> f32) -> Chi2Result {
+    pub fn run(
+        &self,
+        sample: impl Fn(Vec2) -> Option<Vec3>,
+        pdf: impl Fn(Vec3) -> f32,
+    ) -> Chi2Result {
         let (nt, np) = self.res;
         let mut observed = vec![0.0f64; nt * np];
         let mut rng = Pcg32::new(self.seed, 0x9e37);
@@ -111,7 +127,11 @@ impl Chi2Test {
             let sin_t = (1.0 - cos_t * cos_t).max(0.0).sqrt();
             for j in 0..np * sub {
                 let phi = (j as f64 + 0.5) * d_phi;
-                let w = Vec3::new((sin_t * phi.cos()) as f32, (sin_t * phi.sin()) as f32, cos_t as f32);
+                let w = Vec3::new(
+                    (sin_t * phi.cos()) as f32,
+                    (sin_t * phi.sin()) as f32,
+                    cos_t as f32,
+                );
                 let p = f64::from(pdf(w)) * d_cos * d_phi;
                 integral += p;
                 expected[(i / sub) * np + j / sub] += p * self.n_samples as f64;
@@ -119,7 +139,15 @@ impl Chi2Test {
         }
         let (statistic, dof) = pooled_chi2(&observed, &expected);
         let p_value = chi2_upper_tail(statistic, dof);
-        Chi2Result { statistic, dof, p_value, bad_samples: bad, pdf_integral: integral, observed, expected }
+        Chi2Result {
+            statistic,
+            dof,
+            p_value,
+            bad_samples: bad,
+            pdf_integral: integral,
+            observed,
+            expected,
+        }
     }
 }
 

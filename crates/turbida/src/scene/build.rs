@@ -10,18 +10,20 @@ use super::desc::{PluginDesc, SceneDesc, SpectrumValue};
 use super::runtime::{FilmSettings, SamplerKind, SamplerSettings, Scene, ShapeInfo};
 use crate::accel::Aggregate;
 use crate::camera::{
-    Camera, CameraBase, EquirectangularCamera, FisheyeCamera, FovAxis, OrthographicCamera, PerspectiveCamera,
-    fov_from_focal_length,
+    Camera, CameraBase, EquirectangularCamera, FisheyeCamera, FovAxis, OrthographicCamera,
+    PerspectiveCamera, fov_from_focal_length,
 };
 use crate::error::{Error, closest};
 use crate::film::Filter;
 use crate::integrator::{IntegratorKind, IntegratorSettings};
-use crate::light::{AreaLight, ConstantLight, DirectionalLight, EnvMap, Light, PointLight, SpotLight};
+use crate::light::{
+    AreaLight, ConstantLight, DirectionalLight, EnvMap, Light, PointLight, SpotLight,
+};
 use crate::material::Material;
-use crate::texture::Texture;
 use crate::math::{Transform, Vec3};
 use crate::shape::{Disk, Rectangle, Shape, Sphere, TriangleMesh};
 use crate::spectrum::RgbKind;
+use crate::texture::Texture;
 
 /// Largest accepted image side, in pixels.
 pub const MAX_RESOLUTION: u32 = 16_384;
@@ -29,10 +31,16 @@ pub const MAX_RESOLUTION: u32 = 16_384;
 pub const MAX_PIXELS: u64 = 1 << 27;
 
 /// Build a scene. `base_dir` resolves relative file names; `file` is named in errors.
-pub fn build(desc: &SceneDesc, base_dir: Option<&Path>, file: Option<&Path>) -> crate::Result<Scene> {
+pub fn build(
+    desc: &SceneDesc,
+    base_dir: Option<&Path>,
+    file: Option<&Path>,
+) -> crate::Result<Scene> {
     let mut b = Builder {
         desc,
-        base_dir: base_dir.map(Path::to_path_buf).unwrap_or_else(|| PathBuf::from(".")),
+        base_dir: base_dir
+            .map(Path::to_path_buf)
+            .unwrap_or_else(|| PathBuf::from(".")),
         file: file.map(Path::to_path_buf),
         materials: Vec::new(),
         material_ids: HashMap::new(),
@@ -67,8 +75,16 @@ fn kind(p: &PluginDesc) -> Kind {
     use PluginDesc as P;
     match p {
         P::Path(_) | P::Moment(_) | P::Volpath(_) | P::Volpathmis(_) => Kind::Integrator,
-        P::Perspective(_) | P::Orthographic(_) | P::Fisheye(_) | P::Equirectangular(_) => Kind::Sensor,
-        P::Sphere(_) | P::Rectangle(_) | P::Disk(_) | P::Cube(_) | P::Obj(_) | P::Ply(_) | P::Mesh(_) => Kind::Shape,
+        P::Perspective(_) | P::Orthographic(_) | P::Fisheye(_) | P::Equirectangular(_) => {
+            Kind::Sensor
+        }
+        P::Sphere(_)
+        | P::Rectangle(_)
+        | P::Disk(_)
+        | P::Cube(_)
+        | P::Obj(_)
+        | P::Ply(_)
+        | P::Mesh(_) => Kind::Shape,
         P::Diffuse(_)
         | P::Dielectric(_)
         | P::Thindielectric(_)
@@ -80,7 +96,9 @@ fn kind(p: &PluginDesc) -> Kind {
         | P::Null(_)
         | P::Twosided(_) => Kind::Bsdf,
         P::Checkerboard(_) | P::Bitmap(_) => Kind::Texture,
-        P::Point(_) | P::Spot(_) | P::Directional(_) | P::Constant(_) | P::Envmap(_) => Kind::Emitter,
+        P::Point(_) | P::Spot(_) | P::Directional(_) | P::Constant(_) | P::Envmap(_) => {
+            Kind::Emitter
+        }
         P::Homogeneous(_) | P::Heterogeneous(_) => Kind::Medium,
         _ => Kind::Other,
     }
@@ -94,11 +112,18 @@ impl Builder<'_> {
     /// Resolve a file name relative to the scene; error if missing.
     fn resolve(&self, element: &str, name: &str) -> crate::Result<PathBuf> {
         let p = Path::new(name);
-        let full = if p.is_absolute() { p.to_path_buf() } else { self.base_dir.join(p) };
+        let full = if p.is_absolute() {
+            p.to_path_buf()
+        } else {
+            self.base_dir.join(p)
+        };
         if full.is_file() {
             Ok(full)
         } else {
-            Err(self.err(element, format!("file not found: {} (looked for {})", name, full.display())))
+            Err(self.err(
+                element,
+                format!("file not found: {} (looked for {})", name, full.display()),
+            ))
         }
     }
 
@@ -110,13 +135,17 @@ impl Builder<'_> {
             match kind(p) {
                 Kind::Integrator => {
                     if integrator.is_some() {
-                        return Err(self.err(format!("\"{key}\""), "a scene may have only one integrator"));
+                        return Err(
+                            self.err(format!("\"{key}\""), "a scene may have only one integrator")
+                        );
                     }
                     integrator = Some((key.as_str(), p));
                 }
                 Kind::Sensor => {
                     if sensor.is_some() {
-                        return Err(self.err(format!("\"{key}\""), "a scene may have only one sensor"));
+                        return Err(
+                            self.err(format!("\"{key}\""), "a scene may have only one sensor")
+                        );
                     }
                     sensor = Some((key.as_str(), p));
                 }
@@ -155,7 +184,10 @@ impl Builder<'_> {
                             let PluginDesc::Area(a) = e.as_ref() else {
                                 return Err(self.err(
                                     format!("{el} > emitter"),
-                                    format!("a shape can only carry an \"area\" emitter, got \"{}\"", e.type_name()),
+                                    format!(
+                                        "a shape can only carry an \"area\" emitter, got \"{}\"",
+                                        e.type_name()
+                                    ),
                                 ));
                             };
                             let radiance = spectrum(&a.radiance, RgbKind::Illuminant)
@@ -168,7 +200,12 @@ impl Builder<'_> {
                         continue;
                     }
                     shapes.push(shape);
-                    shape_info.push(ShapeInfo { material, light, interior: None, exterior: None });
+                    shape_info.push(ShapeInfo {
+                        material,
+                        light,
+                        interior: None,
+                        exterior: None,
+                    });
                 }
                 Kind::Emitter => lights.push(self.emitter(&el, p)?),
                 _ => {}
@@ -186,8 +223,12 @@ impl Builder<'_> {
         for l in &mut lights {
             l.preprocess(&bounds);
         }
-        let infinite_lights =
-            lights.iter().enumerate().filter(|(_, l)| l.is_infinite()).map(|(i, _)| i as u32).collect();
+        let infinite_lights = lights
+            .iter()
+            .enumerate()
+            .filter(|(_, l)| l.is_infinite())
+            .map(|(i, _)| i as u32)
+            .collect();
         Ok(Scene {
             camera,
             film,
@@ -213,18 +254,37 @@ impl Builder<'_> {
         let max_depth = match d.max_depth {
             -1 => u32::MAX,
             n if n >= 0 => n as u32,
-            n => return Err(self.err(format!("{el}.max_depth"), format!("expected −1 (unbounded) or ≥ 0, got {n}"))),
+            n => {
+                return Err(self.err(
+                    format!("{el}.max_depth"),
+                    format!("expected −1 (unbounded) or ≥ 0, got {n}"),
+                ));
+            }
         };
         if d.rr_depth < 1 {
-            return Err(self.err(format!("{el}.rr_depth"), format!("expected ≥ 1, got {}", d.rr_depth)));
+            return Err(self.err(
+                format!("{el}.rr_depth"),
+                format!("expected ≥ 1, got {}", d.rr_depth),
+            ));
         }
-        Ok(IntegratorSettings { kind, max_depth, rr_depth: d.rr_depth as u32, hide_emitters: d.hide_emitters })
+        Ok(IntegratorSettings {
+            kind,
+            max_depth,
+            rr_depth: d.rr_depth as u32,
+            hide_emitters: d.hide_emitters,
+        })
     }
 
-    fn sensor(&self, sensor: Option<(&str, &PluginDesc)>) -> crate::Result<(Camera, FilmSettings, SamplerSettings)> {
+    fn sensor(
+        &self,
+        sensor: Option<(&str, &PluginDesc)>,
+    ) -> crate::Result<(Camera, FilmSettings, SamplerSettings)> {
         use PluginDesc as P;
         let Some((key, p)) = sensor else {
-            return Err(self.err("", "the scene has no sensor; add e.g. {\"type\": \"perspective\", \"fov\": 45}"));
+            return Err(self.err(
+                "",
+                "the scene has no sensor; add e.g. {\"type\": \"perspective\", \"fov\": 45}",
+            ));
         };
         let el = format!("{} \"{key}\"", p.type_name());
         let (to_world, near, far, film, sampler) = match p {
@@ -236,11 +296,16 @@ impl Builder<'_> {
         };
         let film = self.film(&el, film.as_deref())?;
         let sampler = self.sampler(&el, sampler.as_deref())?;
-        let to_world = transform(to_world.as_ref()).map_err(|m| self.err(format!("{el}.to_world"), m))?;
+        let to_world =
+            transform(to_world.as_ref()).map_err(|m| self.err(format!("{el}.to_world"), m))?;
         if !(near.is_finite() && far.is_finite() && near > 0.0 && far > near) {
-            return Err(self.err(&el, format!("expected 0 < near_clip < far_clip, got {near} and {far}")));
+            return Err(self.err(
+                &el,
+                format!("expected 0 < near_clip < far_clip, got {near} and {far}"),
+            ));
         }
-        let base = CameraBase::new(to_world, film.width, film.height, near, far).map_err(|m| self.err(&el, m))?;
+        let base = CameraBase::new(to_world, film.width, film.height, near, far)
+            .map_err(|m| self.err(&el, m))?;
         let camera = match p {
             P::Perspective(d) => {
                 let (fov, axis) = match d.fov {
@@ -272,16 +337,26 @@ impl Builder<'_> {
                             .ok_or_else(|| {
                                 self.err(
                                     format!("{el}.focal_length"),
-                                    format!("expected a length such as \"50mm\", got \"{}\"", d.focal_length),
+                                    format!(
+                                        "expected a length such as \"50mm\", got \"{}\"",
+                                        d.focal_length
+                                    ),
                                 )
                             })?;
-                        (fov_from_focal_length(mm, film.width as f32 / film.height as f32), FovAxis::X)
+                        (
+                            fov_from_focal_length(mm, film.width as f32 / film.height as f32),
+                            FovAxis::X,
+                        )
                     }
                 };
-                Camera::Perspective(PerspectiveCamera::new(base, fov, axis).map_err(|m| self.err(&el, m))?)
+                Camera::Perspective(
+                    PerspectiveCamera::new(base, fov, axis).map_err(|m| self.err(&el, m))?,
+                )
             }
             P::Orthographic(_) => Camera::Orthographic(OrthographicCamera::new(base)),
-            P::Fisheye(d) => Camera::Fisheye(FisheyeCamera::new(base, d.fov).map_err(|m| self.err(&el, m))?),
+            P::Fisheye(d) => {
+                Camera::Fisheye(FisheyeCamera::new(base, d.fov).map_err(|m| self.err(&el, m))?)
+            }
             P::Equirectangular(_) => Camera::Equirectangular(EquirectangularCamera::new(base)),
             _ => unreachable!(),
         };
@@ -298,49 +373,85 @@ impl Builder<'_> {
             }
             Some(PluginDesc::Hdrfilm(d)) => d,
             Some(other) => {
-                return Err(self.err(format!("{el} > film"), format!("expected an \"hdrfilm\", got \"{}\"", other.type_name())));
+                return Err(self.err(
+                    format!("{el} > film"),
+                    format!("expected an \"hdrfilm\", got \"{}\"", other.type_name()),
+                ));
             }
         };
         let el = format!("{el} > film");
         if d.width == 0 || d.height == 0 || d.width > MAX_RESOLUTION || d.height > MAX_RESOLUTION {
             return Err(self.err(
                 &el,
-                format!("resolution {}x{} is out of range; each side must be 1..={MAX_RESOLUTION}", d.width, d.height),
+                format!(
+                    "resolution {}x{} is out of range; each side must be 1..={MAX_RESOLUTION}",
+                    d.width, d.height
+                ),
             ));
         }
         if u64::from(d.width) * u64::from(d.height) > MAX_PIXELS {
-            return Err(self.err(&el, format!("resolution {}x{} exceeds {MAX_PIXELS} pixels", d.width, d.height)));
+            return Err(self.err(
+                &el,
+                format!(
+                    "resolution {}x{} exceeds {MAX_PIXELS} pixels",
+                    d.width, d.height
+                ),
+            ));
         }
         if d.pixel_format != "rgb" && d.pixel_format != "rgba" {
-            return Err(self.err(format!("{el}.pixel_format"), format!("expected \"rgb\", got \"{}\"", d.pixel_format)));
+            return Err(self.err(
+                format!("{el}.pixel_format"),
+                format!("expected \"rgb\", got \"{}\"", d.pixel_format),
+            ));
         }
         if !matches!(d.component_format.as_str(), "float32" | "float16") {
             return Err(self.err(
                 format!("{el}.component_format"),
-                format!("expected \"float32\" or \"float16\", got \"{}\"", d.component_format),
+                format!(
+                    "expected \"float32\" or \"float16\", got \"{}\"",
+                    d.component_format
+                ),
             ));
         }
         let filter = match d.rfilter.as_deref() {
             None => Filter::gaussian(0.5).map_err(|m| self.err(&el, m))?,
             Some(PluginDesc::Box(_)) => Filter::Box,
             Some(PluginDesc::Tent(_)) => Filter::Tent,
-            Some(PluginDesc::Gaussian(g)) => Filter::gaussian(g.stddev).map_err(|m| self.err(format!("{el} > rfilter"), m))?,
+            Some(PluginDesc::Gaussian(g)) => {
+                Filter::gaussian(g.stddev).map_err(|m| self.err(format!("{el} > rfilter"), m))?
+            }
             Some(other) => {
                 return Err(self.err(
                     format!("{el} > rfilter"),
-                    format!("expected box, tent or gaussian, got \"{}\"", other.type_name()),
+                    format!(
+                        "expected box, tent or gaussian, got \"{}\"",
+                        other.type_name()
+                    ),
                 ));
             }
         };
-        Ok(FilmSettings { width: d.width, height: d.height, filter })
+        Ok(FilmSettings {
+            width: d.width,
+            height: d.height,
+            filter,
+        })
     }
 
     fn sampler(&self, el: &str, s: Option<&PluginDesc>) -> crate::Result<SamplerSettings> {
         let (kind, d) = match s {
-            None => return Ok(SamplerSettings { kind: SamplerKind::Independent, spp: 4, seed: 0 }),
+            None => {
+                return Ok(SamplerSettings {
+                    kind: SamplerKind::Independent,
+                    spp: 4,
+                    seed: 0,
+                });
+            }
             Some(PluginDesc::Independent(d)) => (SamplerKind::Independent, d),
             Some(
-                PluginDesc::Sobol(d) | PluginDesc::Stratified(d) | PluginDesc::Multijitter(d) | PluginDesc::Ldsampler(d),
+                PluginDesc::Sobol(d)
+                | PluginDesc::Stratified(d)
+                | PluginDesc::Multijitter(d)
+                | PluginDesc::Ldsampler(d),
             ) => (SamplerKind::Sobol, d),
             Some(other) => {
                 return Err(self.err(
@@ -353,9 +464,16 @@ impl Builder<'_> {
             }
         };
         if d.sample_count == 0 {
-            return Err(self.err(format!("{el} > sampler.sample_count"), "expected at least 1 sample per pixel"));
+            return Err(self.err(
+                format!("{el} > sampler.sample_count"),
+                "expected at least 1 sample per pixel",
+            ));
         }
-        Ok(SamplerSettings { kind, spp: d.sample_count, seed: d.seed })
+        Ok(SamplerSettings {
+            kind,
+            spp: d.sample_count,
+            seed: d.seed,
+        })
     }
 
     /// A shape and its nested bsdf/emitter descriptions.
@@ -371,13 +489,21 @@ impl Builder<'_> {
         Ok(match p {
             P::Sphere(d) => (
                 Shape::Sphere(
-                    Sphere::new(Vec3::from_array(d.center), d.radius, tw(d.to_world.as_ref())?, d.flip_normals).map_err(e)?,
+                    Sphere::new(
+                        Vec3::from_array(d.center),
+                        d.radius,
+                        tw(d.to_world.as_ref())?,
+                        d.flip_normals,
+                    )
+                    .map_err(e)?,
                 ),
                 d.bsdf.as_deref(),
                 d.emitter.as_ref(),
             ),
             P::Rectangle(d) => (
-                Shape::Rectangle(Rectangle::new(tw(d.to_world.as_ref())?, d.flip_normals).map_err(e)?),
+                Shape::Rectangle(
+                    Rectangle::new(tw(d.to_world.as_ref())?, d.flip_normals).map_err(e)?,
+                ),
                 d.bsdf.as_deref(),
                 d.emitter.as_ref(),
             ),
@@ -387,7 +513,9 @@ impl Builder<'_> {
                 d.emitter.as_ref(),
             ),
             P::Cube(d) => (
-                Shape::Mesh(TriangleMesh::cube(tw(d.to_world.as_ref())?, d.flip_normals).map_err(e)?),
+                Shape::Mesh(
+                    TriangleMesh::cube(tw(d.to_world.as_ref())?, d.flip_normals).map_err(e)?,
+                ),
                 d.bsdf.as_deref(),
                 d.emitter.as_ref(),
             ),
@@ -405,8 +533,14 @@ impl Builder<'_> {
             P::Mesh(d) => {
                 let mesh = TriangleMesh::new(
                     d.vertices.iter().map(|v| Vec3::from_array(*v)).collect(),
-                    d.normals.as_ref().map(|n| n.iter().map(|v| Vec3::from_array(*v)).collect()),
-                    d.uvs.as_ref().map(|n| n.iter().map(|v| crate::math::Vec2::from_array(*v)).collect()),
+                    d.normals
+                        .as_ref()
+                        .map(|n| n.iter().map(|v| Vec3::from_array(*v)).collect()),
+                    d.uvs.as_ref().map(|n| {
+                        n.iter()
+                            .map(|v| crate::math::Vec2::from_array(*v))
+                            .collect()
+                    }),
                     d.indices.clone(),
                     tw(d.to_world.as_ref())?,
                     d.flip_normals,
@@ -426,7 +560,8 @@ impl Builder<'_> {
                 if let Some(i) = self.default_material {
                     return Ok(i);
                 }
-                let m = Material::diffuse(Texture::from(0.5)).expect("the default diffuse is valid");
+                let m =
+                    Material::diffuse(Texture::from(0.5)).expect("the default diffuse is valid");
                 self.materials.push(m);
                 let i = (self.materials.len() - 1) as u32;
                 self.default_material = Some(i);
@@ -455,10 +590,23 @@ impl Builder<'_> {
     fn lookup(&self, el: &str, id: &str, want: Kind) -> crate::Result<&PluginDesc> {
         match self.desc.objects.get(id) {
             Some(p) if kind(p) == want => Ok(p),
-            Some(p) => Err(self.err(el, format!("\"{id}\" is a \"{}\", which cannot be used here", p.type_name()))),
+            Some(p) => Err(self.err(
+                el,
+                format!(
+                    "\"{id}\" is a \"{}\", which cannot be used here",
+                    p.type_name()
+                ),
+            )),
             None => {
-                let names = self.desc.objects.iter().filter(|(_, p)| kind(p) == want).map(|(k, _)| k.as_str());
-                let hint = closest(id, names).map(|c| format!(" (did you mean \"{c}\"?)")).unwrap_or_default();
+                let names = self
+                    .desc
+                    .objects
+                    .iter()
+                    .filter(|(_, p)| kind(p) == want)
+                    .map(|(k, _)| k.as_str());
+                let hint = closest(id, names)
+                    .map(|c| format!(" (did you mean \"{c}\"?)"))
+                    .unwrap_or_default();
                 Err(self.err(el, format!("no object with id \"{id}\"{hint}")))
             }
         }
@@ -478,14 +626,23 @@ impl Builder<'_> {
                 Light::Point(PointLight::new(pos, spec(&d.intensity, "intensity")?).map_err(e)?)
             }
             P::Spot(d) => Light::Spot(
-                SpotLight::new(tw(d.to_world.as_ref())?, spec(&d.intensity, "intensity")?, d.cutoff_angle, d.beam_width)
-                    .map_err(e)?,
+                SpotLight::new(
+                    tw(d.to_world.as_ref())?,
+                    spec(&d.intensity, "intensity")?,
+                    d.cutoff_angle,
+                    d.beam_width,
+                )
+                .map_err(e)?,
             ),
             P::Directional(d) => {
                 let t = tw(d.to_world.as_ref())?;
                 Light::Directional(
-                    DirectionalLight::new(t.vector(Vec3::from_array(d.direction)), spec(&d.irradiance, "irradiance")?, d.angle)
-                        .map_err(e)?,
+                    DirectionalLight::new(
+                        t.vector(Vec3::from_array(d.direction)),
+                        spec(&d.irradiance, "irradiance")?,
+                        d.angle,
+                    )
+                    .map_err(e)?,
                 )
             }
             P::Constant(d) => Light::Constant(ConstantLight::new(spec(&d.radiance, "radiance")?)),
@@ -493,9 +650,21 @@ impl Builder<'_> {
                 let path = self.resolve(&format!("{el}.filename"), &d.filename)?;
                 let img = crate::io::image::Image::read(&path).map_err(e)?;
                 if !(d.scale.is_finite() && d.scale >= 0.0) {
-                    return Err(self.err(format!("{el}.scale"), format!("expected a finite number ≥ 0, got {}", d.scale)));
+                    return Err(self.err(
+                        format!("{el}.scale"),
+                        format!("expected a finite number ≥ 0, got {}", d.scale),
+                    ));
                 }
-                Light::EnvMap(EnvMap::new(img.width, img.height, img.data, d.scale, tw(d.to_world.as_ref())?).map_err(e)?)
+                Light::EnvMap(
+                    EnvMap::new(
+                        img.width,
+                        img.height,
+                        img.data,
+                        d.scale,
+                        tw(d.to_world.as_ref())?,
+                    )
+                    .map_err(e)?,
+                )
             }
             _ => unreachable!("kind() admitted only emitters"),
         })

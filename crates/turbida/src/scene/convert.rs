@@ -3,17 +3,22 @@
 use crate::math::{Transform, Vec3, mat4_from_row_major};
 use crate::spectrum::{RgbKind, Spectrum};
 
-use super::desc::{PluginDesc, ScaleValue, SpectrumList, SpectrumValue, TransformDesc, TransformOp};
+use super::desc::{
+    PluginDesc, ScaleValue, SpectrumList, SpectrumValue, TransformDesc, TransformOp,
+};
 
 /// A transform description → `Transform`; steps apply in list order (first listed first).
 pub fn transform(t: Option<&TransformDesc>) -> Result<Transform, String> {
-    let Some(t) = t else { return Ok(Transform::IDENTITY) };
+    let Some(t) = t else {
+        return Ok(Transform::IDENTITY);
+    };
     match t {
         TransformDesc::Matrix(m) => matrix(m),
         TransformDesc::Ops(ops) => {
             let mut acc = Transform::IDENTITY;
             for (i, op) in ops.iter().enumerate() {
-                let step = transform_op(op).map_err(|e| format!("step {i} of the transform: {e}"))?;
+                let step =
+                    transform_op(op).map_err(|e| format!("step {i} of the transform: {e}"))?;
                 acc = step.compose(&acc);
             }
             Ok(acc)
@@ -33,7 +38,8 @@ fn matrix(m: &[f32; 16]) -> Result<Transform, String> {
     if !m.iter().all(|x| x.is_finite()) {
         return Err("a matrix must hold 16 finite numbers".into());
     }
-    Transform::from_matrix(mat4_from_row_major(m)).ok_or_else(|| "the matrix is singular (not invertible)".into())
+    Transform::from_matrix(mat4_from_row_major(m))
+        .ok_or_else(|| "the matrix is singular (not invertible)".into())
 }
 
 fn transform_op(op: &TransformOp) -> Result<Transform, String> {
@@ -45,7 +51,9 @@ fn transform_op(op: &TransformOp) -> Result<Transform, String> {
                 ScaleValue::PerAxis(v) => finite3(v, "scale")?,
             };
             if !v.is_finite() || v.x == 0.0 || v.y == 0.0 || v.z == 0.0 {
-                return Err(format!("scale factors must be finite and non-zero, got {v}"));
+                return Err(format!(
+                    "scale factors must be finite and non-zero, got {v}"
+                ));
             }
             Ok(Transform::scale(v))
         }
@@ -56,10 +64,15 @@ fn transform_op(op: &TransformOp) -> Result<Transform, String> {
             }
             Ok(Transform::rotate(a, *angle))
         }
-        TransformOp::Lookat { origin, target, up } => {
-            Transform::look_at(finite3(origin, "lookat origin")?, finite3(target, "lookat target")?, finite3(up, "lookat up")?)
-                .ok_or_else(|| "lookat needs origin ≠ target and an up vector not parallel to the view direction".into())
-        }
+        TransformOp::Lookat { origin, target, up } => Transform::look_at(
+            finite3(origin, "lookat origin")?,
+            finite3(target, "lookat target")?,
+            finite3(up, "lookat up")?,
+        )
+        .ok_or_else(|| {
+            "lookat needs origin ≠ target and an up vector not parallel to the view direction"
+                .into()
+        }),
         TransformOp::Matrix(m) => matrix(m),
     }
 }
@@ -68,7 +81,11 @@ fn transform_op(op: &TransformOp) -> Result<Transform, String> {
 /// references are not accepted here (see the texture conversion in `build`).
 pub fn spectrum(v: &SpectrumValue, kind: RgbKind) -> Result<Spectrum, String> {
     let check = |x: f32| {
-        if x.is_finite() && x >= 0.0 { Ok(x) } else { Err(format!("expected a finite non-negative number, got {x}")) }
+        if x.is_finite() && x >= 0.0 {
+            Ok(x)
+        } else {
+            Err(format!("expected a finite non-negative number, got {x}"))
+        }
     };
     match v {
         SpectrumValue::Value(x) => Ok(Spectrum::Constant(check(*x)?)),
@@ -98,21 +115,34 @@ pub fn spectrum(v: &SpectrumValue, kind: RgbKind) -> Result<Spectrum, String> {
             },
             PluginDesc::Blackbody(b) => {
                 if !(b.temperature.is_finite() && b.temperature > 0.0) {
-                    return Err(format!("blackbody temperature must be positive (K), got {}", b.temperature));
+                    return Err(format!(
+                        "blackbody temperature must be positive (K), got {}",
+                        b.temperature
+                    ));
                 }
-                Ok(Spectrum::Blackbody { temperature: b.temperature, scale: check(b.scale)? })
+                Ok(Spectrum::Blackbody {
+                    temperature: b.temperature,
+                    scale: check(b.scale)?,
+                })
             }
-            other => Err(format!("expected a number, an RGB triple, or an rgb/spectrum/blackbody value, got a \"{}\"", other.type_name())),
+            other => Err(format!(
+                "expected a number, an RGB triple, or an rgb/spectrum/blackbody value, got a \"{}\"",
+                other.type_name()
+            )),
         },
     }
 }
 
 fn rgb_spectrum(rgb: [f32; 3], kind: RgbKind) -> Result<Spectrum, String> {
     if !rgb.iter().all(|x| x.is_finite() && *x >= 0.0) {
-        return Err(format!("RGB values must be finite and non-negative, got {rgb:?}"));
+        return Err(format!(
+            "RGB values must be finite and non-negative, got {rgb:?}"
+        ));
     }
     if kind == RgbKind::Albedo && rgb.iter().any(|&x| x > 1.0) {
-        return Err(format!("a reflectance/albedo must lie in [0, 1], got {rgb:?}"));
+        return Err(format!(
+            "a reflectance/albedo must lie in [0, 1], got {rgb:?}"
+        ));
     }
     Ok(Spectrum::from_rgb(rgb, kind))
 }

@@ -14,15 +14,23 @@ type R<T> = crate::Result<T>;
 pub(super) fn material(cx: &dyn BuildContext, el: &str, p: &PluginDesc) -> R<Material> {
     use PluginDesc as P;
     let e = |m: String| cx.error(el, m);
-    let tex = |v: &SpectrumValue, key: &str| texture(cx, &format!("{el}.{key}"), v, RgbKind::Albedo);
+    let tex =
+        |v: &SpectrumValue, key: &str| texture(cx, &format!("{el}.{key}"), v, RgbKind::Albedo);
     let ior = |v: &IorValue, key: &str| match v {
         IorValue::Value(x) => Ok(*x),
         IorValue::Name(n) => lookup_ior(n).map_err(|m| cx.error(&format!("{el}.{key}"), m)),
     };
-    let rough = |dist: &str, alpha: f32, au: Option<f32>, av: Option<f32>, sv: bool| -> R<Roughness> {
-        let distribution = MicrofacetType::from_name(dist).map_err(|m| cx.error(&format!("{el}.distribution"), m))?;
-        Ok(Roughness { distribution, alpha_u: au.unwrap_or(alpha), alpha_v: av.unwrap_or(au.unwrap_or(alpha)), sample_visible: sv })
-    };
+    let rough =
+        |dist: &str, alpha: f32, au: Option<f32>, av: Option<f32>, sv: bool| -> R<Roughness> {
+            let distribution = MicrofacetType::from_name(dist)
+                .map_err(|m| cx.error(&format!("{el}.distribution"), m))?;
+            Ok(Roughness {
+                distribution,
+                alpha_u: au.unwrap_or(alpha),
+                alpha_v: av.unwrap_or(au.unwrap_or(alpha)),
+                sample_visible: sv,
+            })
+        };
     Ok(match p {
         P::Ref(r) => {
             let target = cx.bsdf_def(el, &r.id)?;
@@ -36,8 +44,12 @@ pub(super) fn material(cx: &dyn BuildContext, el: &str, p: &PluginDesc) -> R<Mat
                 specular_reflectance: tex(&d.specular_reflectance, "specular_reflectance")?,
                 specular_transmittance: tex(&d.specular_transmittance, "specular_transmittance")?,
             };
-            if matches!(p, P::Dielectric(_)) { Material::dielectric(params) } else { Material::thin_dielectric(params) }
-                .map_err(e)?
+            if matches!(p, P::Dielectric(_)) {
+                Material::dielectric(params)
+            } else {
+                Material::thin_dielectric(params)
+            }
+            .map_err(e)?
         }
         P::Roughdielectric(d) => Material::rough_dielectric(
             DielectricParams {
@@ -46,7 +58,13 @@ pub(super) fn material(cx: &dyn BuildContext, el: &str, p: &PluginDesc) -> R<Mat
                 specular_reflectance: tex(&d.specular_reflectance, "specular_reflectance")?,
                 specular_transmittance: tex(&d.specular_transmittance, "specular_transmittance")?,
             },
-            rough(&d.distribution, d.alpha, d.alpha_u, d.alpha_v, d.sample_visible)?,
+            rough(
+                &d.distribution,
+                d.alpha,
+                d.alpha_u,
+                d.alpha_v,
+                d.sample_visible,
+            )?,
         )
         .map_err(e)?,
         P::Conductor(d) => Material::conductor(conductor_params(
@@ -59,8 +77,21 @@ pub(super) fn material(cx: &dyn BuildContext, el: &str, p: &PluginDesc) -> R<Mat
         )?)
         .map_err(e)?,
         P::Roughconductor(d) => Material::rough_conductor(
-            conductor_params(cx, el, &d.material, d.eta.as_ref(), d.k.as_ref(), tex(&d.specular_reflectance, "specular_reflectance")?)?,
-            rough(&d.distribution, d.alpha, d.alpha_u, d.alpha_v, d.sample_visible)?,
+            conductor_params(
+                cx,
+                el,
+                &d.material,
+                d.eta.as_ref(),
+                d.k.as_ref(),
+                tex(&d.specular_reflectance, "specular_reflectance")?,
+            )?,
+            rough(
+                &d.distribution,
+                d.alpha,
+                d.alpha_u,
+                d.alpha_v,
+                d.sample_visible,
+            )?,
         )
         .map_err(e)?,
         P::Plastic(d) => Material::plastic(PlasticParams {
@@ -116,21 +147,44 @@ fn conductor_params(
             spectrum(eta, RgbKind::Unbounded).map_err(|m| cx.error(&format!("{el}.eta"), m))?,
             spectrum(k, RgbKind::Unbounded).map_err(|m| cx.error(&format!("{el}.k"), m))?,
         ),
-        (None, None) => lookup_conductor(name).map_err(|m| cx.error(&format!("{el}.material"), m))?,
-        _ => return Err(cx.error(el, "give both eta and k, or neither (then `material` names the metal)".into())),
+        (None, None) => {
+            lookup_conductor(name).map_err(|m| cx.error(&format!("{el}.material"), m))?
+        }
+        _ => {
+            return Err(cx.error(
+                el,
+                "give both eta and k, or neither (then `material` names the metal)".into(),
+            ));
+        }
     };
-    Ok(ConductorParams { eta, k, specular_reflectance })
+    Ok(ConductorParams {
+        eta,
+        k,
+        specular_reflectance,
+    })
 }
 
 /// A texture from a spectral value (constant) or a texture plugin / reference.
-pub(super) fn texture(cx: &dyn BuildContext, el: &str, v: &SpectrumValue, kind: RgbKind) -> R<Texture> {
+pub(super) fn texture(
+    cx: &dyn BuildContext,
+    el: &str,
+    v: &SpectrumValue,
+    kind: RgbKind,
+) -> R<Texture> {
     let SpectrumValue::Plugin(p) = v else {
-        return Ok(Texture::Constant(spectrum(v, kind).map_err(|m| cx.error(el, m))?));
+        return Ok(Texture::Constant(
+            spectrum(v, kind).map_err(|m| cx.error(el, m))?,
+        ));
     };
     match p.as_ref() {
         PluginDesc::Ref(r) => {
             let target = cx.texture_def(el, &r.id)?;
-            texture(cx, &format!("texture \"{}\"", r.id), &SpectrumValue::Plugin(Box::new(target.clone())), kind)
+            texture(
+                cx,
+                &format!("texture \"{}\"", r.id),
+                &SpectrumValue::Plugin(Box::new(target.clone())),
+                kind,
+            )
         }
         PluginDesc::Checkerboard(c) => {
             let color = |v: &SpectrumValue, key: &str| -> R<Spectrum> {
@@ -139,7 +193,8 @@ pub(super) fn texture(cx: &dyn BuildContext, el: &str, v: &SpectrumValue, kind: 
             Ok(Texture::Checkerboard(Checkerboard {
                 color0: color(&c.color0, "color0")?,
                 color1: color(&c.color1, "color1")?,
-                to_uv: transform(c.to_uv.as_ref()).map_err(|m| cx.error(&format!("{el}.to_uv"), m))?,
+                to_uv: transform(c.to_uv.as_ref())
+                    .map_err(|m| cx.error(&format!("{el}.to_uv"), m))?,
             }))
         }
         PluginDesc::Bitmap(b) => {
@@ -165,13 +220,18 @@ pub(super) fn texture(cx: &dyn BuildContext, el: &str, v: &SpectrumValue, kind: 
                     ));
                 }
             };
-            let wrap = WrapMode::from_name(&b.wrap_mode).map_err(|m| cx.error(&format!("{el}.wrap_mode"), m))?;
-            let to_uv = transform(b.to_uv.as_ref()).map_err(|m| cx.error(&format!("{el}.to_uv"), m))?;
+            let wrap = WrapMode::from_name(&b.wrap_mode)
+                .map_err(|m| cx.error(&format!("{el}.wrap_mode"), m))?;
+            let to_uv =
+                transform(b.to_uv.as_ref()).map_err(|m| cx.error(&format!("{el}.to_uv"), m))?;
             let kind = if b.raw { RgbKind::Unbounded } else { kind };
             Ok(Texture::Bitmap(
-                Bitmap::new(img.width, img.height, img.data, kind, bilinear, wrap, to_uv).map_err(|m| cx.error(el, m))?,
+                Bitmap::new(img.width, img.height, img.data, kind, bilinear, wrap, to_uv)
+                    .map_err(|m| cx.error(el, m))?,
             ))
         }
-        _ => Ok(Texture::Constant(spectrum(v, kind).map_err(|m| cx.error(el, m))?)),
+        _ => Ok(Texture::Constant(
+            spectrum(v, kind).map_err(|m| cx.error(el, m))?,
+        )),
     }
 }

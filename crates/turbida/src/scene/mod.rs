@@ -22,27 +22,58 @@ pub fn describe(scene: &Scene) -> String {
     use std::fmt::Write;
     let mut s = String::new();
     let tris: usize = scene.shapes.iter().map(|sh| sh.primitive_count()).sum();
-    let _ = writeln!(s, "integrator: {:?} (max_depth {}, rr_depth {})", scene.integrator.kind,
-        if scene.integrator.max_depth == u32::MAX { "unbounded".to_string() } else { scene.integrator.max_depth.to_string() },
-        scene.integrator.rr_depth);
-    let _ = writeln!(s, "camera: {}", match &scene.camera {
-        crate::camera::Camera::Perspective(_) => "perspective",
-        crate::camera::Camera::Orthographic(_) => "orthographic",
-        crate::camera::Camera::Fisheye(_) => "fisheye",
-        crate::camera::Camera::Equirectangular(_) => "equirectangular",
-    });
-    let _ = writeln!(s, "film: {}x{}, filter {:?}", scene.film.width, scene.film.height, match scene.film.filter {
-        crate::film::Filter::Box => "box",
-        crate::film::Filter::Tent => "tent",
-        crate::film::Filter::Gaussian { .. } => "gaussian",
-    });
-    let _ = writeln!(s, "sampler: {:?}, {} spp, seed {}", scene.sampler.kind, scene.sampler.spp, scene.sampler.seed);
+    let _ = writeln!(
+        s,
+        "integrator: {:?} (max_depth {}, rr_depth {})",
+        scene.integrator.kind,
+        if scene.integrator.max_depth == u32::MAX {
+            "unbounded".to_string()
+        } else {
+            scene.integrator.max_depth.to_string()
+        },
+        scene.integrator.rr_depth
+    );
+    let _ = writeln!(
+        s,
+        "camera: {}",
+        match &scene.camera {
+            crate::camera::Camera::Perspective(_) => "perspective",
+            crate::camera::Camera::Orthographic(_) => "orthographic",
+            crate::camera::Camera::Fisheye(_) => "fisheye",
+            crate::camera::Camera::Equirectangular(_) => "equirectangular",
+        }
+    );
+    let _ = writeln!(
+        s,
+        "film: {}x{}, filter {:?}",
+        scene.film.width,
+        scene.film.height,
+        match scene.film.filter {
+            crate::film::Filter::Box => "box",
+            crate::film::Filter::Tent => "tent",
+            crate::film::Filter::Gaussian { .. } => "gaussian",
+        }
+    );
+    let _ = writeln!(
+        s,
+        "sampler: {:?}, {} spp, seed {}",
+        scene.sampler.kind, scene.sampler.spp, scene.sampler.seed
+    );
     let _ = writeln!(s, "shapes: {} ({} primitives)", scene.shapes.len(), tris);
     let _ = writeln!(s, "materials: {}", scene.materials.len());
-    let _ = writeln!(s, "lights: {} ({} infinite)", scene.lights.len(), scene.infinite_lights.len());
+    let _ = writeln!(
+        s,
+        "lights: {} ({} infinite)",
+        scene.lights.len(),
+        scene.infinite_lights.len()
+    );
     let b = scene.aggregate.bounds();
     if !b.is_empty() {
-        let _ = writeln!(s, "bounds: [{:.3}, {:.3}, {:.3}] - [{:.3}, {:.3}, {:.3}]", b.min.x, b.min.y, b.min.z, b.max.x, b.max.y, b.max.z);
+        let _ = writeln!(
+            s,
+            "bounds: [{:.3}, {:.3}, {:.3}] - [{:.3}, {:.3}, {:.3}]",
+            b.min.x, b.min.y, b.min.z, b.max.x, b.max.y, b.max.z
+        );
     }
     s
 }
