@@ -2,9 +2,11 @@
 
 mod path;
 mod render;
+mod volpath;
 
 pub use path::path_li;
 pub use render::{Progress, RenderOptions, RenderOutput, render};
+pub use volpath::{medium_after, volpath_li};
 
 /// Which light-transport algorithm renders the image, with its settings (all defaults in
 /// one place, validated at load time — Tungsten's settings structs).

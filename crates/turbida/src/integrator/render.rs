@@ -148,9 +148,8 @@ fn sample_pixel(scene: &Scene, x: usize, y: usize, sampler: &mut crate::sampler:
     let ray = crate::math::Ray::new(cr.ray.at(cr.t_min), cr.ray.d);
     let t_max = cr.t_max - cr.t_min;
     let l = match scene.integrator.kind {
-        IntegratorKind::Path | IntegratorKind::Volpath => {
-            super::path_li(scene, ray, t_max, &wl, sampler)
-        }
+        IntegratorKind::Path => super::path_li(scene, ray, t_max, &wl, sampler),
+        IntegratorKind::Volpath => super::volpath_li(scene, ray, t_max, &wl, sampler),
     };
     to_xyz(&(l * cr.weight), &wl)
 }

@@ -98,11 +98,11 @@ impl GridAlbedo {
 /// What a grid medium is outside its `bounds`.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Default)]
 pub enum OutsideBounds {
-    /// The edge voxels extend to infinity (Mitsuba `wrap_mode = clamp`: its test scenes'
-    /// container cube sticks out of the grid, and those parts see the clamped edge values).
-    #[default]
+    /// The edge voxels extend to infinity.
     Clamp,
-    /// σt = 0 outside (pbrt-v4).
+    /// σt = 0 outside (pbrt-v4, and Mitsuba 3, whose heterogeneous medium only exists inside
+    /// the bounding box of its σt volume: `intersect_aabb` clips every ray to it).
+    #[default]
     Vacuum,
 }
 
@@ -130,7 +130,7 @@ pub struct GridMediumDesc {
 }
 
 impl GridMediumDesc {
-    /// Defaults: scale 1, no emission, trilinear, clamp, identity, unit cube, 16³ majorants.
+    /// Defaults: scale 1, no emission, trilinear, vacuum outside, identity, unit cube, 16³ majorants.
     #[must_use]
     pub fn new(sigma_t: GridSigmaT, albedo: GridAlbedo) -> Self {
         Self {
@@ -139,7 +139,7 @@ impl GridMediumDesc {
             scale: 1.0,
             emission: Emission::None,
             filter: Filter::Trilinear,
-            outside: OutsideBounds::Clamp,
+            outside: OutsideBounds::Vacuum,
             render_from_medium: Transform::IDENTITY,
             bounds: Bounds3::new(Vec3::ZERO, Vec3::ONE),
             majorant_res: DEFAULT_MAJORANT_RES,

@@ -45,6 +45,8 @@ pub fn build(
         materials: Vec::new(),
         material_ids: HashMap::new(),
         default_material: None,
+        media: Vec::new(),
+        medium_ids: HashMap::new(),
     };
     b.build()
 }
@@ -56,6 +58,20 @@ struct Builder<'a> {
     materials: Vec<Material>,
     material_ids: HashMap<String, u32>,
     default_material: Option<u32>,
+    media: Vec<super::runtime::MediumInstance>,
+    medium_ids: HashMap<String, u32>,
+}
+
+/// The `interior`/`exterior` entries of a shape description.
+fn shape_media(p: &PluginDesc) -> (Option<&PluginDesc>, Option<&PluginDesc>) {
+    use PluginDesc as P;
+    match p {
+        P::Sphere(d) => (d.interior.as_deref(), d.exterior.as_deref()),
+        P::Rectangle(d) | P::Disk(d) | P::Cube(d) => (d.interior.as_deref(), d.exterior.as_deref()),
+        P::Obj(d) | P::Ply(d) => (d.interior.as_deref(), d.exterior.as_deref()),
+        P::Mesh(d) => (d.interior.as_deref(), d.exterior.as_deref()),
+        _ => (None, None),
+    }
 }
 
 /// Category of a top-level plugin.
@@ -167,6 +183,20 @@ impl Builder<'_> {
             None => IntegratorSettings::default(),
         };
         let (camera, film, sampler) = self.sensor(sensor)?;
+        let camera_medium = match sensor.map(|(_, p)| p) {
+            Some(PluginDesc::Perspective(d)) => d.medium.as_deref(),
+            Some(PluginDesc::Orthographic(d)) => d.medium.as_deref(),
+            Some(PluginDesc::Fisheye(d)) => d.medium.as_deref(),
+            Some(PluginDesc::Equirectangular(d)) => d.medium.as_deref(),
+            _ => None,
+        };
+        let camera_medium = match camera_medium {
+            Some(m) => Some(self.medium_for(
+                &format!("sensor \"{}\" > medium", sensor.map_or("", |s| s.0)),
+                m,
+            )?),
+            None => None,
+        };
 
         let mut shapes: Vec<Arc<Shape>> = Vec::new();
         let mut shape_info = Vec::new();
@@ -196,6 +226,15 @@ impl Builder<'_> {
                             Some((lights.len() - 1) as u32)
                         }
                     };
+                    let (int_desc, ext_desc) = shape_media(p);
+                    let interior = match int_desc {
+                        Some(m) => Some(self.medium_for(&format!("{el} > interior"), m)?),
+                        None => None,
+                    };
+                    let exterior = match ext_desc {
+                        Some(m) => Some(self.medium_for(&format!("{el} > exterior"), m)?),
+                        None => None,
+                    };
                     if shape.primitive_count() == 0 {
                         continue;
                     }
@@ -203,8 +242,8 @@ impl Builder<'_> {
                     shape_info.push(ShapeInfo {
                         material,
                         light,
-                        interior: None,
-                        exterior: None,
+                        interior,
+                        exterior,
                     });
                 }
                 Kind::Emitter => lights.push(self.emitter(&el, p)?),
@@ -216,6 +255,10 @@ impl Builder<'_> {
             if kind(p) == Kind::Bsdf && !self.material_ids.contains_key(key) {
                 let el = format!("{} \"{key}\"", p.type_name());
                 self.material(&el, p)?;
+            }
+            if kind(p) == Kind::Medium && !self.medium_ids.contains_key(key) {
+                let el = format!("{} \"{key}\"", p.type_name());
+                super::media::medium(self, &el, p)?;
             }
         }
         let aggregate = Aggregate::new(&shapes);
@@ -240,6 +283,8 @@ impl Builder<'_> {
             lights,
             infinite_lights,
             aggregate,
+            media: std::mem::take(&mut self.media),
+            camera_medium,
         })
     }
 
@@ -668,6 +713,25 @@ impl Builder<'_> {
             }
             _ => unreachable!("kind() admitted only emitters"),
         })
+    }
+
+    /// The medium index for an `interior`/`exterior`/sensor `medium` entry (a reference to a
+    /// top-level medium, built once, or an inline medium).
+    fn medium_for(&mut self, el: &str, p: &PluginDesc) -> crate::Result<u32> {
+        if let PluginDesc::Ref(r) = p {
+            if let Some(&i) = self.medium_ids.get(&r.id) {
+                return Ok(i);
+            }
+            let target = self.lookup(el, &r.id, Kind::Medium)?;
+            let m = super::media::medium(self, &format!("medium \"{}\"", r.id), target)?;
+            self.media.push(m);
+            let i = (self.media.len() - 1) as u32;
+            self.medium_ids.insert(r.id.clone(), i);
+            return Ok(i);
+        }
+        let m = super::media::medium(self, el, p)?;
+        self.media.push(m);
+        Ok((self.media.len() - 1) as u32)
     }
 
     fn material(&self, el: &str, p: &PluginDesc) -> crate::Result<Material> {

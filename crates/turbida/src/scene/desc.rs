@@ -356,7 +356,8 @@ pub struct ConstVolumeDesc {
     /// The value.
     #[serde(default = "d_one_spec")]
     pub value: SpectrumValue,
-    /// Ignored (a constant has no placement), accepted for Mitsuba compatibility.
+    /// Placement: the value fills to_world(unit cube), as Mitsuba places volumes; a
+    /// heterogeneous medium exists only inside its σt volume.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub to_world: Option<TransformDesc>,
 }

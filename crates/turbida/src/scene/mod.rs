@@ -5,13 +5,14 @@ mod build;
 mod convert;
 pub mod desc;
 mod materials;
+mod media;
 mod runtime;
 
 use std::path::Path;
 
 pub use build::{MAX_PIXELS, MAX_RESOLUTION, build};
 pub use desc::{PluginDesc, SceneDesc};
-pub use runtime::{FilmSettings, SamplerKind, SamplerSettings, Scene, ShapeInfo};
+pub use runtime::{FilmSettings, MediumInstance, SamplerKind, SamplerSettings, Scene, ShapeInfo};
 
 /// The built-in default scene, as JSON.
 pub const DEFAULT_SCENE_JSON: &str = include_str!("default_scene.json");

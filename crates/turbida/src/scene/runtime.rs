@@ -66,6 +66,15 @@ pub struct ShapeInfo {
     pub exterior: Option<u32>,
 }
 
+/// A medium with its phase function.
+#[derive(Clone, Debug)]
+pub struct MediumInstance {
+    /// Coefficients and majorants.
+    pub medium: crate::medium::Medium,
+    /// Phase function.
+    pub phase: crate::phase::PhaseFunction,
+}
+
 /// A scene ready to render.
 #[derive(Debug)]
 pub struct Scene {
@@ -89,4 +98,8 @@ pub struct Scene {
     pub infinite_lights: Vec<u32>,
     /// Ray-intersection accelerator over `shapes`.
     pub aggregate: Aggregate,
+    /// Participating media referenced by shapes and the camera.
+    pub media: Vec<MediumInstance>,
+    /// Medium the camera sits in.
+    pub camera_medium: Option<u32>,
 }

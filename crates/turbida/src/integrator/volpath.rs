@@ -1,0 +1,509 @@
+//! The volumetric path tracer: the null-scattering path integral with spectral MIS (Miller,
+//! Georgiev & Jarosz 2019, "A Null-Scattering Path Integral Formulation of Light Transport";
+//! pbrt-v4 `VolPathIntegrator`). Distances are drawn by delta tracking against the medium's
+//! majorant segments at the hero wavelength; the ratios `r_u` (unidirectional) and `r_l`
+//! (light sampling) carry the path pdfs of *every* wavelength, so chromatic media are
+//! estimated with the single-sample MIS of Miller et al. §5 instead of terminating the
+//! secondary wavelengths. Direct light is sampled at every real scattering vertex, with
+//! transmittance by ratio tracking (Novák et al. 2014) and MIS against phase/BSDF sampling.
+//!
+//! Medium boundaries follow Mitsuba 3: crossing a shape that names an interior and/or exterior
+//! medium enters the interior when travelling against the outward normal and the exterior
+//! otherwise (vacuum if unnamed); shapes that name no medium leave it unchanged. A `null`
+//! BSDF is an index-matched boundary; the straight-through part of `thindielectric` is also
+//! a null event (no new vertex, not counted in `max_depth`), and shadow rays cross both,
+//! weighted by the surface's null transmittance (Mitsuba `eval_null_transmission`).
+
+use std::ops::ControlFlow;
+
+use crate::bsdf::{BsdfFlags, TransportMode};
+use crate::light::LightSampleContext;
+use crate::math::{Frame, Ray, Vec3, offset_ray_origin};
+use crate::sampler::Sampler;
+use crate::sampling::{Pcg32, sample_discrete_uniform};
+use crate::scene::{Scene, ShapeInfo};
+use crate::spectrum::{SampledSpectrum, SampledWavelengths};
+use crate::tracking::sample_t_maj;
+
+/// The medium on the far side of a surface crossed along `d` (geometric normal `ng`).
+#[must_use]
+pub fn medium_after(info: &ShapeInfo, current: Option<u32>, d: Vec3, ng: Vec3) -> Option<u32> {
+    if info.interior.is_none() && info.exterior.is_none() {
+        current
+    } else if d.dot(ng) < 0.0 {
+        info.interior
+    } else {
+        info.exterior
+    }
+}
+
+/// Below this estimated transmittance, shadow rays play Russian roulette (pbrt-v4).
+const SHADOW_RR_THRESHOLD: f32 = 0.05;
+
+/// Radiance along a camera ray with the null-scattering volumetric path tracer.
+pub fn volpath_li(
+    scene: &Scene,
+    mut ray: Ray,
+    t_max: f32,
+    wl: &SampledWavelengths,
+    sampler: &mut Sampler,
+) -> SampledSpectrum {
+    let settings = &scene.integrator;
+    let max_depth = settings.max_depth;
+    let mut l = SampledSpectrum::ZERO;
+    let mut beta = SampledSpectrum::ONE;
+    let mut r_u = SampledSpectrum::ONE;
+    let mut r_l = SampledSpectrum::ONE;
+    let mut depth: u32 = 0;
+    let mut specular_bounce = false;
+    let mut eta_scale = 1.0f32;
+    let mut medium = scene.camera_medium;
+    let mut prev_ctx = LightSampleContext {
+        p: ray.o,
+        n: Vec3::ZERO,
+    };
+    let mut t_max = t_max;
+    let mut rng = sampler.rng();
+    let n_lights = scene.lights.len();
+    let light_select_pdf = if n_lights > 0 {
+        1.0 / n_lights as f32
+    } else {
+        0.0
+    };
+
+    loop {
+        let hit = scene.aggregate.intersect(&ray, t_max);
+        // ---- Transport through the current medium up to the next surface --------------------
+        if let Some(mi) = medium {
+            let inst = &scene.media[mi as usize];
+            let mut scattered: Option<Ray> = None;
+            let mut terminated = false;
+            let seg_t_max = hit.as_ref().map_or(t_max, |(_, h)| h.t);
+            let u0 = sampler.get_1d();
+            let t_maj = sample_t_maj(
+                &ray,
+                seg_t_max,
+                u0,
+                &mut rng,
+                wl,
+                &inst.medium,
+                |p, mp, sigma_maj, t_maj, rng| {
+                    // Emission at every tentative collision (pbrt-v4): σa·Le weighted by 1/σ_maj.
+                    if depth < max_depth && !mp.le.is_zero() {
+                        let pdf = sigma_maj[0] * t_maj[0];
+                        let betap = beta * t_maj / pdf;
+                        let r_e = r_u * sigma_maj * t_maj / pdf;
+                        if !r_e.is_zero() {
+                            l += betap * mp.sigma_a * mp.le / r_e.average();
+                        }
+                    }
+                    // Choose the event with probabilities ∝ σa, σs, σn at the hero wavelength.
+                    let p_absorb = mp.sigma_a[0] / sigma_maj[0];
+                    let p_scatter = mp.sigma_s[0] / sigma_maj[0];
+                    let u_mode = rng.uniform();
+                    if u_mode < p_absorb {
+                        terminated = true;
+                        ControlFlow::Break(())
+                    } else if u_mode < p_absorb + p_scatter {
+                        // Real scattering.
+                        if depth + 2 > max_depth {
+                            terminated = true;
+                            return ControlFlow::Break(());
+                        }
+                        depth += 1;
+                        let pdf = t_maj[0] * mp.sigma_s[0];
+                        beta *= t_maj * mp.sigma_s / pdf;
+                        r_u *= t_maj * mp.sigma_s / pdf;
+                        if beta.is_zero() || r_u.is_zero() {
+                            terminated = true;
+                            return ControlFlow::Break(());
+                        }
+                        let wo = -ray.d;
+                        let ctx = LightSampleContext { p, n: Vec3::ZERO };
+                        // Next-event estimation from the medium vertex.
+                        if n_lights > 0 {
+                            let phase = &inst.phase;
+                            l += sample_ld(
+                                scene,
+                                &ctx,
+                                Some(mi),
+                                wl,
+                                sampler,
+                                rng,
+                                beta,
+                                r_u,
+                                |wi| {
+                                    let f = phase.eval(wo, wi, wl);
+                                    (f, phase.pdf(wo, wi, wl))
+                                },
+                            );
+                        }
+                        // Phase-function sampling for the continuation.
+                        let Some(ps) = inst.phase.sample(wo, sampler.get_2d(), wl) else {
+                            terminated = true;
+                            return ControlFlow::Break(());
+                        };
+                        if ps.pdf <= 0.0 {
+                            terminated = true;
+                            return ControlFlow::Break(());
+                        }
+                        beta *= ps.p / ps.pdf;
+                        r_l = r_u / ps.pdf;
+                        prev_ctx = ctx;
+                        scattered = Some(Ray::new(p, ps.wi));
+                        specular_bounce = false;
+                        ControlFlow::Break(())
+                    } else {
+                        // Null scattering: continue the tentative walk.
+                        let sigma_n = (sigma_maj - mp.sigma_a - mp.sigma_s).clamp_zero();
+                        let pdf = t_maj[0] * sigma_n[0];
+                        if pdf == 0.0 {
+                            beta = SampledSpectrum::ZERO;
+                        } else {
+                            beta *= t_maj * sigma_n / pdf;
+                            r_u *= t_maj * sigma_n / pdf;
+                            r_l *= t_maj * sigma_maj / pdf;
+                        }
+                        if beta.is_zero() || r_u.is_zero() {
+                            ControlFlow::Break(())
+                        } else {
+                            ControlFlow::Continue(())
+                        }
+                    }
+                },
+            );
+            if terminated || beta.is_zero() || r_u.is_zero() || !beta.is_finite() {
+                return l;
+            }
+            if let Some(next) = scattered {
+                ray = next;
+                t_max = f32::INFINITY;
+                continue;
+            }
+            beta *= t_maj / t_maj[0];
+            r_u *= t_maj / t_maj[0];
+            r_l *= t_maj / t_maj[0];
+            if !beta.is_finite() {
+                return l;
+            }
+        }
+
+        // ---- Escape: infinite lights ---------------------------------------------------------
+        let Some((shape_id, hit)) = hit else {
+            if !(depth == 0 && settings.hide_emitters) {
+                for &li in &scene.infinite_lights {
+                    let light = &scene.lights[li as usize];
+                    let le = light.le(ray.d, wl);
+                    if le.is_zero() {
+                        continue;
+                    }
+                    if depth == 0 || specular_bounce {
+                        l += beta * le / r_u.average();
+                    } else {
+                        let p_l = light_select_pdf * light.pdf_li(&prev_ctx, ray.d, ray.o, ray.d);
+                        l += beta * le / (r_u + r_l * p_l).average();
+                    }
+                }
+            }
+            break;
+        };
+        t_max = f32::INFINITY;
+        let info = &scene.shape_info[shape_id as usize];
+
+        // ---- Emission of a surface that was hit -----------------------------------------------
+        if let Some(li) = info.light {
+            if !(depth == 0 && settings.hide_emitters) {
+                let light = &scene.lights[li as usize];
+                let le = light.l(hit.p, hit.ng, hit.uv, -ray.d, wl);
+                if !le.is_zero() {
+                    if depth == 0 || specular_bounce {
+                        l += beta * le / r_u.average();
+                    } else {
+                        let p_l = light_select_pdf * light.pdf_li(&prev_ctx, ray.d, hit.p, hit.ng);
+                        l += beta * le / (r_u + r_l * p_l).average();
+                    }
+                }
+            }
+        }
+
+        let material = &scene.materials[info.material as usize];
+        if material.is_null() {
+            // Index-matched boundary: same direction, possibly a new medium.
+            medium = medium_after(info, medium, ray.d, hit.ng);
+            ray = Ray::new(offset_ray_origin(hit.p, hit.ng, ray.d), ray.d);
+            continue;
+        }
+        let frame = Frame::from_zx(hit.ns, hit.dpdu);
+        let wo = frame.to_local(-ray.d);
+        if wo.z == 0.0 {
+            break;
+        }
+        let bsdf = material.bsdf(hit.uv, wl);
+        let flags = bsdf.flags();
+
+        // ---- Next-event estimation at a surface (needs a vertex that can still scatter) --------
+        let can_scatter = depth + 2 <= max_depth;
+        if can_scatter && n_lights > 0 && flags.is_non_specular() {
+            let ctx = LightSampleContext {
+                p: hit.p,
+                n: hit.ns,
+            };
+            l += sample_ld_surface(
+                scene, &ctx, &hit, info, medium, wl, sampler, &mut rng, beta, r_u, &bsdf, &frame,
+                wo,
+            );
+        }
+
+        // ---- BSDF sampling -----------------------------------------------------------------
+        let uc = sampler.get_1d();
+        let u = sampler.get_2d();
+        let Some(bs) = bsdf.sample_f(wo, uc, u, TransportMode::Radiance) else {
+            break;
+        };
+        if bs.pdf <= 0.0 || bs.f.is_zero() {
+            break;
+        }
+        let wi_world = frame.to_world(bs.wi);
+        let is_null_event = bs.flags.contains(BsdfFlags::NULL);
+        if !is_null_event {
+            if !can_scatter {
+                break;
+            }
+            depth += 1;
+        }
+        beta *= bs.f * (bs.wi.z.abs() / bs.pdf);
+        if is_null_event {
+            // Straight through (thin dielectric): the previous real vertex stays the MIS
+            // reference, as for a null boundary.
+        } else {
+            r_l = r_u / bs.pdf;
+            specular_bounce = bs.flags.is_specular();
+            prev_ctx = LightSampleContext {
+                p: hit.p,
+                n: hit.ns,
+            };
+        }
+        if bs.flags.contains(BsdfFlags::TRANSMISSION) {
+            eta_scale *= bs.eta * bs.eta;
+            medium = medium_after(info, medium, wi_world, hit.ng);
+        }
+        ray = Ray::new(offset_ray_origin(hit.p, hit.ng, wi_world), wi_world);
+
+        // ---- Russian roulette (Mitsuba's rule on the MIS-normalised throughput) --------------
+        if depth >= settings.rr_depth {
+            let rr_beta = beta * eta_scale / r_u.average();
+            let q = rr_beta.max_component().min(0.95);
+            if !(sampler.get_1d() < q) {
+                break;
+            }
+            beta /= q;
+        }
+        if beta.is_zero() || !beta.is_finite() {
+            break;
+        }
+    }
+    l
+}
+
+/// Direct light at a medium vertex (`eval(wi) = (phase value, phase pdf)`).
+#[allow(clippy::too_many_arguments)]
+fn sample_ld(
+    scene: &Scene,
+    ctx: &LightSampleContext,
+    medium: Option<u32>,
+    wl: &SampledWavelengths,
+    sampler: &mut Sampler,
+    rng: &mut Pcg32,
+    beta: SampledSpectrum,
+    r_p: SampledSpectrum,
+    eval: impl Fn(Vec3) -> (SampledSpectrum, f32),
+) -> SampledSpectrum {
+    let n_lights = scene.lights.len();
+    let (li, _) = sample_discrete_uniform(sampler.get_1d(), n_lights);
+    let u_light = sampler.get_2d();
+    let uc = sampler.get_1d();
+    let light = &scene.lights[li];
+    let Some(ls) = light.sample_li(ctx, u_light, uc, wl) else {
+        return SampledSpectrum::ZERO;
+    };
+    if ls.pdf <= 0.0 || ls.l.is_zero() {
+        return SampledSpectrum::ZERO;
+    }
+    let (f_hat, scatter_pdf) = eval(ls.wi);
+    if f_hat.is_zero() {
+        return SampledSpectrum::ZERO;
+    }
+    let light_pdf = ls.pdf / n_lights as f32;
+    shadow_contribution(
+        scene,
+        ctx.p,
+        ls.p_light,
+        medium,
+        wl,
+        rng,
+        beta,
+        r_p,
+        f_hat,
+        ls.l,
+        light_pdf,
+        scatter_pdf,
+        ls.is_delta,
+    )
+}
+
+/// Direct light at a surface vertex.
+#[allow(clippy::too_many_arguments)]
+fn sample_ld_surface(
+    scene: &Scene,
+    ctx: &LightSampleContext,
+    hit: &crate::shape::SurfaceHit,
+    info: &ShapeInfo,
+    medium: Option<u32>,
+    wl: &SampledWavelengths,
+    sampler: &mut Sampler,
+    rng: &mut Pcg32,
+    beta: SampledSpectrum,
+    r_p: SampledSpectrum,
+    bsdf: &crate::bsdf::Bsdf,
+    frame: &Frame,
+    wo: Vec3,
+) -> SampledSpectrum {
+    let n_lights = scene.lights.len();
+    let (li, _) = sample_discrete_uniform(sampler.get_1d(), n_lights);
+    let u_light = sampler.get_2d();
+    let uc = sampler.get_1d();
+    let light = &scene.lights[li];
+    let Some(ls) = light.sample_li(ctx, u_light, uc, wl) else {
+        return SampledSpectrum::ZERO;
+    };
+    if ls.pdf <= 0.0 || ls.l.is_zero() {
+        return SampledSpectrum::ZERO;
+    }
+    let wi = frame.to_local(ls.wi);
+    let f_hat = bsdf.f(wo, wi, TransportMode::Radiance) * wi.z.abs();
+    // Light leaking through where shading and geometric normals disagree.
+    if f_hat.is_zero() || ls.wi.dot(hit.ng) * wi.z <= 0.0 {
+        return SampledSpectrum::ZERO;
+    }
+    let scatter_pdf = bsdf.pdf(wo, wi, TransportMode::Radiance);
+    // The shadow ray starts on the side it leaves towards, in that side's medium.
+    let start_medium = if ls.wi.dot(hit.ng) * (-frame.to_world(wo)).dot(hit.ng) > 0.0 {
+        medium_after(info, medium, ls.wi, hit.ng)
+    } else {
+        medium
+    };
+    let o = offset_ray_origin(hit.p, hit.ng, ls.wi);
+    let light_pdf = ls.pdf / n_lights as f32;
+    shadow_contribution(
+        scene,
+        o,
+        ls.p_light,
+        start_medium,
+        wl,
+        rng,
+        beta,
+        r_p,
+        f_hat,
+        ls.l,
+        light_pdf,
+        scatter_pdf,
+        ls.is_delta,
+    )
+}
+
+/// Trace the shadow ray from `o` to `p_light` through null boundaries and media (ratio
+/// tracking with spectral MIS) and return the MIS-weighted contribution.
+#[allow(clippy::too_many_arguments)]
+fn shadow_contribution(
+    scene: &Scene,
+    mut o: Vec3,
+    p_light: Vec3,
+    mut medium: Option<u32>,
+    wl: &SampledWavelengths,
+    rng: &mut Pcg32,
+    beta: SampledSpectrum,
+    r_p: SampledSpectrum,
+    f_hat: SampledSpectrum,
+    le: SampledSpectrum,
+    light_pdf: f32,
+    scatter_pdf: f32,
+    is_delta: bool,
+) -> SampledSpectrum {
+    let mut t_ray = SampledSpectrum::ONE;
+    let mut r_l = SampledSpectrum::ONE;
+    let mut r_u = SampledSpectrum::ONE;
+    // Bounded: a shadow ray crosses at most this many null boundaries.
+    for _ in 0..256 {
+        let d = p_light - o;
+        let dist = d.length();
+        if !(dist > 0.0 && dist.is_finite()) {
+            break;
+        }
+        let dir = d / dist;
+        let ray = Ray::new(o, dir);
+        let seg = dist * (1.0 - 1e-4);
+        let hit = scene.aggregate.intersect(&ray, seg);
+        if let Some(mi) = medium {
+            let inst = &scene.media[mi as usize];
+            let t_end = hit.as_ref().map_or(seg, |(_, h)| h.t);
+            let u = rng.uniform();
+            let t_maj = sample_t_maj(
+                &ray,
+                t_end,
+                u,
+                rng,
+                wl,
+                &inst.medium,
+                |_p, mp, sigma_maj, t_maj, rng| {
+                    let sigma_n = (sigma_maj - mp.sigma_a - mp.sigma_s).clamp_zero();
+                    let pdf = t_maj[0] * sigma_maj[0];
+                    t_ray *= t_maj * sigma_n / pdf;
+                    r_l *= t_maj * sigma_maj / pdf;
+                    r_u *= t_maj * sigma_n / pdf;
+                    // Russian roulette on low transmittance.
+                    let tr = t_ray / (r_l + r_u).average();
+                    if tr.max_component() < SHADOW_RR_THRESHOLD {
+                        if rng.uniform() < 0.75 {
+                            t_ray = SampledSpectrum::ZERO;
+                        } else {
+                            t_ray /= 0.25;
+                        }
+                    }
+                    if t_ray.is_zero() {
+                        ControlFlow::Break(())
+                    } else {
+                        ControlFlow::Continue(())
+                    }
+                },
+            );
+            t_ray *= t_maj / t_maj[0];
+            r_l *= t_maj / t_maj[0];
+            r_u *= t_maj / t_maj[0];
+        }
+        if t_ray.is_zero() || !t_ray.is_finite() {
+            return SampledSpectrum::ZERO;
+        }
+        let Some((shape_id, h)) = hit else { break };
+        let info = &scene.shape_info[shape_id as usize];
+        let material = &scene.materials[info.material as usize];
+        if !material.is_null() {
+            let frame = Frame::from_zx(h.ns, h.dpdu);
+            let tr = material
+                .bsdf(h.uv, wl)
+                .null_transmission(frame.to_local(-dir));
+            if tr.is_zero() {
+                return SampledSpectrum::ZERO;
+            }
+            t_ray *= tr;
+        }
+        medium = medium_after(info, medium, dir, h.ng);
+        o = offset_ray_origin(h.p, h.ng, dir);
+    }
+    r_l *= r_p * light_pdf;
+    r_u *= r_p * scatter_pdf;
+    if is_delta {
+        beta * f_hat * t_ray * le / r_l.average()
+    } else {
+        beta * f_hat * t_ray * le / (r_l + r_u).average()
+    }
+}

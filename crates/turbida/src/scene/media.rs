@@ -1,0 +1,270 @@
+//! Medium, volume and phase-function descriptions → [`MediumInstance`].
+
+use super::build::BuildContext;
+use super::convert::{spectrum, transform};
+use super::desc::{GridVolumeDesc, PluginDesc, SpectrumValue, TransformDesc};
+use super::runtime::MediumInstance;
+use crate::math::Bounds3;
+use crate::math::Vec3;
+use crate::medium::{
+    Emission, Filter, GridAlbedo, GridMedium, GridMediumDesc, GridSigmaT, HomogeneousMedium,
+    Medium, RgbGrid, VoxelGrid, read_vol,
+};
+use crate::phase::{HenyeyGreenstein, PhaseFunction};
+use crate::spectrum::{RgbKind, Spectrum};
+
+type R<T> = crate::Result<T>;
+
+/// A volume-valued parameter: constant or a grid file.
+enum Volume<'a> {
+    /// A plain value: no placement (unbounded).
+    Constant(Spectrum),
+    /// A `constvolume`: the value inside `to_world`(unit cube), as Mitsuba places volumes.
+    Placed(Spectrum, Option<&'a TransformDesc>),
+    Grid(&'a GridVolumeDesc),
+}
+
+impl Volume<'_> {
+    fn constant(&self) -> Option<&Spectrum> {
+        match self {
+            Self::Constant(s) | Self::Placed(s, _) => Some(s),
+            Self::Grid(_) => None,
+        }
+    }
+}
+
+fn volume<'a>(
+    cx: &dyn BuildContext,
+    el: &str,
+    v: &'a SpectrumValue,
+    kind: RgbKind,
+) -> R<Volume<'a>> {
+    if let SpectrumValue::Plugin(p) = v {
+        match p.as_ref() {
+            PluginDesc::Gridvolume(g) => return Ok(Volume::Grid(g)),
+            PluginDesc::Constvolume(c) => {
+                return Ok(Volume::Placed(
+                    spectrum(&c.value, kind).map_err(|m| cx.error(el, m))?,
+                    c.to_world.as_ref(),
+                ));
+            }
+            _ => {}
+        }
+    }
+    Ok(Volume::Constant(
+        spectrum(v, kind).map_err(|m| cx.error(el, m))?,
+    ))
+}
+
+fn phase(cx: &dyn BuildContext, el: &str, p: Option<&PluginDesc>) -> R<PhaseFunction> {
+    Ok(match p {
+        None | Some(PluginDesc::Isotropic(_)) => PhaseFunction::Isotropic,
+        Some(PluginDesc::Hg(h)) => PhaseFunction::HenyeyGreenstein(
+            HenyeyGreenstein::new(h.g).map_err(|m| cx.error(&format!("{el} > phase"), m))?,
+        ),
+        Some(PluginDesc::Rayleigh(_)) => PhaseFunction::Rayleigh,
+        Some(other) => {
+            return Err(cx.error(
+                &format!("{el} > phase"),
+                format!(
+                    "expected a phase function (isotropic, hg, rayleigh), got \"{}\"",
+                    other.type_name()
+                ),
+            ));
+        }
+    })
+}
+
+fn check_scale(cx: &dyn BuildContext, el: &str, scale: f32) -> R<()> {
+    if scale.is_finite() && scale >= 0.0 {
+        Ok(())
+    } else {
+        Err(cx.error(
+            &format!("{el}.scale"),
+            format!("expected a finite number ≥ 0, got {scale}"),
+        ))
+    }
+}
+
+/// Build a medium from its description.
+pub(super) fn medium(cx: &dyn BuildContext, el: &str, p: &PluginDesc) -> R<MediumInstance> {
+    match p {
+        PluginDesc::Homogeneous(d) => {
+            check_scale(cx, el, d.scale)?;
+            let sigma_t = spectrum(&d.sigma_t, RgbKind::Unbounded)
+                .map_err(|m| cx.error(&format!("{el}.sigma_t"), m))?;
+            let albedo = spectrum(&d.albedo, RgbKind::Albedo)
+                .map_err(|m| cx.error(&format!("{el}.albedo"), m))?;
+            let mut m = HomogeneousMedium::from_sigma_t_albedo(sigma_t, albedo, d.scale)
+                .map_err(|m| cx.error(el, m))?;
+            if let Some(le) = &d.radiance {
+                let le = spectrum(le, RgbKind::Illuminant)
+                    .map_err(|m| cx.error(&format!("{el}.radiance"), m))?;
+                m = m
+                    .with_emission(le)
+                    .map_err(|m| cx.error(&format!("{el}.radiance"), m))?;
+            }
+            Ok(MediumInstance {
+                medium: Medium::Homogeneous(m),
+                phase: phase(cx, el, d.phase.as_deref())?,
+            })
+        }
+        PluginDesc::Heterogeneous(d) => {
+            check_scale(cx, el, d.scale)?;
+            let ph = phase(cx, el, d.phase.as_deref())?;
+            let sigma_t = volume(cx, &format!("{el}.sigma_t"), &d.sigma_t, RgbKind::Unbounded)?;
+            let albedo = volume(cx, &format!("{el}.albedo"), &d.albedo, RgbKind::Albedo)?;
+            let radiance = match &d.radiance {
+                None => None,
+                Some(v) => Some(volume(
+                    cx,
+                    &format!("{el}.radiance"),
+                    v,
+                    RgbKind::Illuminant,
+                )?),
+            };
+            // A plain-valued σt: a homogeneous medium bounded only by its shapes.
+            if let Volume::Constant(st) = &sigma_t {
+                let Some(al) = albedo.constant() else {
+                    return Err(cx.error(
+                        &format!("{el}.albedo"),
+                        "an albedo grid needs a placed sigma_t (a gridvolume or a constvolume with to_world)".into(),
+                    ));
+                };
+                if matches!(radiance, Some(Volume::Grid(_))) {
+                    return Err(cx.error(
+                        &format!("{el}.radiance"),
+                        "a radiance grid needs a placed sigma_t (a gridvolume or a constvolume with to_world)".into(),
+                    ));
+                }
+                let mut m = HomogeneousMedium::from_sigma_t_albedo(st.clone(), al.clone(), d.scale)
+                    .map_err(|m| cx.error(el, m))?;
+                if let Some(le) = radiance.as_ref().and_then(Volume::constant) {
+                    m = m
+                        .with_emission(le.clone())
+                        .map_err(|m| cx.error(&format!("{el}.radiance"), m))?;
+                }
+                return Ok(MediumInstance {
+                    medium: Medium::Homogeneous(m),
+                    phase: ph,
+                });
+            }
+            let place =
+                |g: &GridVolumeDesc, key: &str| -> R<(crate::math::Transform, Filter, bool)> {
+                    let t = transform(g.to_world.as_ref())
+                        .map_err(|m| cx.error(&format!("{el}.{key}.to_world"), m))?;
+                    let f = match g.filter_type.as_str() {
+                        "trilinear" => Filter::Trilinear,
+                        "nearest" => Filter::Nearest,
+                        other => {
+                            return Err(cx.error(
+                                &format!("{el}.{key}.filter_type"),
+                                format!("expected \"trilinear\" or \"nearest\", got \"{other}\""),
+                            ));
+                        }
+                    };
+                    if g.wrap_mode != "clamp" {
+                        return Err(cx.error(
+                            &format!("{el}.{key}.wrap_mode"),
+                            format!(
+                                "only \"clamp\" is supported for grid volumes, got \"{}\"",
+                                g.wrap_mode
+                            ),
+                        ));
+                    }
+                    Ok((t, f, g.use_grid_bbox))
+                };
+            // The medium lives in the σt volume's box (Mitsuba `intersect_aabb`); other grids
+            // must share its placement.
+            let (render_from_medium, filter, use_bbox) = match &sigma_t {
+                Volume::Grid(g) => place(g, "sigma_t")?,
+                Volume::Placed(_, t) => (
+                    transform(*t).map_err(|m| cx.error(&format!("{el}.sigma_t.to_world"), m))?,
+                    Filter::Trilinear,
+                    false,
+                ),
+                Volume::Constant(_) => unreachable!("handled above"),
+            };
+            for (k, v) in [("albedo", Some(&albedo)), ("radiance", radiance.as_ref())] {
+                if let Some(Volume::Grid(g)) = v {
+                    let (t, f, b) = place(g, k)?;
+                    if t != render_from_medium
+                        || (matches!(sigma_t, Volume::Grid(_)) && (f != filter || b != use_bbox))
+                    {
+                        return Err(cx.error(
+                            &format!("{el}.{k}"),
+                            "grid volumes of one medium must share to_world, filter_type and use_grid_bbox with sigma_t"
+                                .into(),
+                        ));
+                    }
+                }
+            }
+            let load = |g: &GridVolumeDesc, key: &str| -> R<crate::medium::VolData> {
+                let path = cx.resolve_file(&format!("{el}.{key}.filename"), &g.filename)?;
+                read_vol(&path).map_err(|m| cx.error(&format!("{el}.{key}"), m))
+            };
+            let mut bounds = Bounds3::new(Vec3::ZERO, Vec3::ONE);
+            let sigma_t = match sigma_t {
+                Volume::Grid(g) => {
+                    let vol = load(g, "sigma_t")?;
+                    if use_bbox {
+                        bounds = vol.bbox;
+                    }
+                    GridSigmaT::from_vol(&vol, Spectrum::Constant(1.0), &g.filename)
+                        .map_err(|m| cx.error(&format!("{el}.sigma_t"), m))?
+                }
+                Volume::Placed(s, _) | Volume::Constant(s) => GridSigmaT::Density {
+                    density: VoxelGrid::new("sigma_t", [1, 1, 1], vec![1.0])
+                        .map_err(|m| cx.error(el, m))?,
+                    sigma_t: s,
+                },
+            };
+            let albedo = match albedo {
+                Volume::Grid(g) => {
+                    let vol = load(g, "albedo")?;
+                    GridAlbedo::from_vol(&vol, &g.filename)
+                        .map_err(|m| cx.error(&format!("{el}.albedo"), m))?
+                }
+                Volume::Constant(s) | Volume::Placed(s, _) => GridAlbedo::Constant(s),
+            };
+            let emission = match radiance {
+                None => Emission::None,
+                Some(Volume::Constant(s) | Volume::Placed(s, _)) => {
+                    Emission::constant(s).map_err(|m| cx.error(&format!("{el}.radiance"), m))?
+                }
+                Some(Volume::Grid(g)) => {
+                    let vol = load(g, "radiance")?;
+                    if vol.channels != 3 {
+                        return Err(cx.error(
+                            &format!("{el}.radiance"),
+                            format!("a radiance grid needs 3 channels, got {}", vol.channels),
+                        ));
+                    }
+                    let grid =
+                        RgbGrid::from_rgb(&g.filename, vol.res, &vol.data, RgbKind::Illuminant)
+                            .map_err(|m| cx.error(&format!("{el}.radiance"), m))?;
+                    Emission::rgb_grid(grid, 1.0)
+                        .map_err(|m| cx.error(&format!("{el}.radiance"), m))?
+                }
+            };
+            let mut gd = GridMediumDesc::new(sigma_t, albedo);
+            gd.scale = d.scale;
+            gd.emission = emission;
+            gd.filter = filter;
+            gd.render_from_medium = render_from_medium;
+            gd.bounds = bounds;
+            let m = GridMedium::new(gd).map_err(|m| cx.error(el, m))?;
+            Ok(MediumInstance {
+                medium: Medium::Grid(m),
+                phase: ph,
+            })
+        }
+        other => Err(cx.error(
+            el,
+            format!(
+                "expected a medium (homogeneous, heterogeneous), got \"{}\"",
+                other.type_name()
+            ),
+        )),
+    }
+}

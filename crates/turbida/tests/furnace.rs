@@ -1,0 +1,286 @@
+//! White-furnace tests (STYLE.md, "Numerical testability" item 7).
+//!
+//! An object whose surfaces neither absorb nor emit, placed in a constant environment of
+//! radiance L, is invisible: the rendering equation is solved by L everywhere, so every
+//! pixel must read L whatever the geometry, BSDF, path depth or sampling. With albedo < 1
+//! nothing may exceed L (energy conservation); for a *convex* object of albedo ρ every
+//! camera path scatters once and escapes, so the pixel is exactly ρ·L.
+//!
+//! Every test renders `K` independent seeds at `SPP` samples per pixel with the path tracer
+//! at unbounded depth (`max_depth` −1) and Russian roulette from the first bounce
+//! (`rr_depth` 1, so that roulette weights are exercised in every scene), and compares
+//!
+//! * the image average, per channel, within `K_SIGMA` standard errors estimated from the
+//!   spread of the `K` image averages, and
+//! * every pixel-channel with a Student-t test (K − 1 degrees of freedom) at family-wise
+//!   level `ALPHA`, Šidák-corrected over the pixel-channels (see `common`).
+//!
+//! L is the environment RGB (1, 1, 1) as the renderer reads it directly
+//! ([`common::constant_env_reference`], within 3·10⁻⁴ of 1).
+
+mod common;
+
+use common::{SeedStats, Tail, constant_env_reference, load, pixel_on_sphere, render_seeds};
+
+/// Independent renders per scene.
+const K: usize = 16;
+/// Samples per pixel of each render.
+const SPP: u32 = 64;
+/// First seed; render i uses `SEED + i`.
+const SEED: u32 = 1;
+/// Bound on the image average, in standard errors (two-sided P ≈ 0.009 for t with 15 dof).
+const K_SIGMA: f64 = 3.0;
+/// Family-wise level of the per-pixel tests (Šidák over all pixel-channels).
+const ALPHA: f64 = 0.01;
+/// Image side in pixels.
+const RES: u32 = 16;
+/// Horizontal field of view (degrees); the unit sphere at distance `CAM_DIST` covers the
+/// centre of the image and leaves the corners to the environment.
+const FOV: f64 = 50.0;
+/// Distance from the camera to the sphere's centre.
+const CAM_DIST: f64 = 3.0;
+/// Environment radiance (RGB, D65-normalised: reads as pixel (1, 1, 1)).
+const ENV_RGB: [f32; 3] = [1.0, 1.0, 1.0];
+
+/// A furnace scene: the camera on +z looking at the origin, the environment, and `shapes`
+/// (JSON members, comma-separated; may be empty).
+fn furnace_scene(shapes: &str) -> String {
+    let sep = if shapes.is_empty() { "" } else { "," };
+    format!(
+        r#"{{"type": "scene",
+            {sensor},
+            "integrator": {{"type": "path", "max_depth": -1, "rr_depth": 1}},
+            "env": {{"type": "constant", "radiance": {ENV_RGB:?}}}{sep}
+            {shapes}}}"#,
+        sensor = common::perspective(
+            [0.0, 0.0, CAM_DIST as f32],
+            [0.0, 0.0, 0.0],
+            FOV as f32,
+            RES,
+            RES,
+            "independent"
+        ),
+    )
+}
+
+/// A unit sphere at the origin with `bsdf` (JSON object).
+fn sphere(bsdf: &str) -> String {
+    format!(r#""ball": {{"type": "sphere", "radius": 1.0, "bsdf": {bsdf}}}"#)
+}
+
+fn stats(shapes: &str) -> SeedStats {
+    let s = render_seeds(&load(&furnace_scene(shapes)), SPP, K, SEED);
+    assert_eq!(s.nonfinite_samples, 0, "non-finite samples in a furnace");
+    s
+}
+
+/// Print what a test measured (visible with `--nocapture`).
+fn report(name: &str, s: &SeedStats, env: [f64; 3]) {
+    println!(
+        "{name}: image mean {:.5?} (env {:.5?}), image σ {:.2e?}, per-pixel σ mean {:.2e} max {:.2e}, K {K}, spp {SPP}",
+        s.image_mean,
+        env,
+        s.image_se,
+        s.mean_se(),
+        s.max_se()
+    );
+}
+
+/// The white furnace proper: every pixel equals the environment, image average and
+/// pixel by pixel.
+fn assert_white_furnace(name: &str, shapes: &str) -> SeedStats {
+    let env = constant_env_reference(ENV_RGB);
+    let s = stats(shapes);
+    report(name, &s, env);
+    s.assert_image_mean(name, K_SIGMA, env);
+    let r = s.assert_pixels(name, Tail::Both, ALPHA, 0.0, &|_, _| Some(env));
+    println!(
+        "{name}: max |t| {:.2} ≤ {:.2} over {} pixel-channels",
+        r.max_abs_t, r.t_crit, r.n_tests
+    );
+    s
+}
+
+#[test]
+fn diffuse_sphere_albedo_one() {
+    assert_white_furnace(
+        "diffuse",
+        &sphere(r#"{"type": "diffuse", "reflectance": 1.0}"#),
+    );
+}
+
+#[test]
+fn diffuse_interreflection_sphere_on_plane() {
+    // Non-convex: the sphere rests on a two-sided albedo-1 plane, so paths bounce between
+    // the two near the contact point and Russian roulette decides most of them.
+    let shapes = format!(
+        r#"{},
+        "floor": {{"type": "rectangle",
+                  "to_world": [{{"scale": 2.5}}, {{"rotate": {{"axis": [1, 0, 0], "angle": -90}}}},
+                               {{"translate": [0, -1, 0]}}],
+                  "bsdf": {{"type": "twosided", "bsdf": {{"type": "diffuse", "reflectance": 1.0}}}}}}"#,
+        sphere(r#"{"type": "diffuse", "reflectance": 1.0}"#)
+    );
+    assert_white_furnace("diffuse interreflection", &shapes);
+}
+
+#[test]
+fn smooth_mirror_sphere_is_exact() {
+    // Mitsuba's "none" conductor (η = 0, k = 1) reflects everything: the furnace holds
+    // statistically...
+    let mirror = sphere(r#"{"type": "conductor", "material": "none"}"#);
+    assert_white_furnace("mirror", &mirror);
+    // ...and exactly: the wavelengths are the first sample dimension, so at the same seed a
+    // pixel that sees the environment through the mirror gets the same spectral sample as
+    // the pixel that sees it directly. The images agree to float rounding.
+    let with = common::render_with(&load(&furnace_scene(&mirror)), SPP, SEED, 1).image;
+    let without = common::render_with(&load(&furnace_scene("")), SPP, SEED, 1).image;
+    let mut worst = 0.0f32;
+    for (a, b) in with.data.iter().zip(&without.data) {
+        for c in 0..3 {
+            worst = worst.max((a[c] - b[c]).abs() / b[c]);
+        }
+    }
+    println!("mirror vs empty furnace at the same seed: max relative difference {worst:.2e}");
+    assert!(
+        worst <= MIRROR_EXACT_TOL,
+        "mirror furnace differs from the empty one by {worst:.3e} (relative)"
+    );
+}
+
+/// Relative tolerance of the same-seed mirror comparison: float rounding of one Fresnel
+/// evaluation and one reflection (a few ulp of f32).
+const MIRROR_EXACT_TOL: f32 = 1e-5;
+
+#[test]
+fn smooth_dielectric_sphere() {
+    // R + T = 1 at every interface, and the radiance scaling of refraction (1/η² in,
+    // η² out) cancels on the way out.
+    assert_white_furnace(
+        "dielectric",
+        &sphere(r#"{"type": "dielectric", "int_ior": 1.5, "ext_ior": 1.0}"#),
+    );
+}
+
+#[test]
+fn twosided_diffuse_rectangle_from_behind() {
+    // A rectangle (normal +z before the transform) turned 150° about y, so the camera on +z
+    // sees its back, tilted by 30°, and the rectangle fills part of the image.
+    let rect = |bsdf: &str| {
+        format!(
+            r#""panel": {{"type": "rectangle",
+                 "to_world": [{{"scale": 0.9}}, {{"rotate": {{"axis": [0, 1, 0], "angle": 150}}}}],
+                 "bsdf": {bsdf}}}"#
+        )
+    };
+    assert_white_furnace(
+        "twosided diffuse",
+        &rect(r#"{"type": "twosided", "bsdf": {"type": "diffuse", "reflectance": 1.0}}"#),
+    );
+    // Control: without `twosided` the back of a diffuse surface is black (Mitsuba), so the
+    // test above does exercise the two-sided wrapper. The centre pixel sees the panel.
+    let one_sided = common::render_with(
+        &load(&furnace_scene(&rect(
+            r#"{"type": "diffuse", "reflectance": 1.0}"#,
+        ))),
+        SPP,
+        SEED,
+        1,
+    )
+    .image;
+    let c = one_sided.get(RES as usize / 2, RES as usize / 2);
+    assert!(c == [0.0; 3], "back of a one-sided diffuse panel: {c:?}");
+}
+
+/// GGX roughness of the rough-BSDF furnace tests.
+const ROUGH_ALPHA: f32 = 0.1;
+/// Largest accepted energy loss of the rough BSDFs at `ROUGH_ALPHA`, as a fraction of the
+/// environment, for the image average. Single-scattering microfacet models lose the light
+/// that would scatter more than once between microfacets, mostly at grazing angles (the
+/// sphere's rim). Measured at K = 16, spp = 64, seed 1 (image averages over R, G, B):
+/// roughconductor 0.16 % … 0.20 %, roughdielectric 0.44 % … 0.51 %; the bound leaves room
+/// for changes to the sampling but not for a lost lobe.
+const ROUGH_MAX_LOSS: f64 = 0.02;
+
+/// Rough BSDFs lose a little energy: never above the environment, pixel by pixel and on
+/// average, and on average within `ROUGH_MAX_LOSS` of it.
+fn assert_lossy_furnace(name: &str, shapes: &str) {
+    let env = constant_env_reference(ENV_RGB);
+    let s = stats(shapes);
+    report(name, &s, env);
+    s.assert_image_mean_at_most(name, K_SIGMA, env);
+    s.assert_pixels(name, Tail::Upper, ALPHA, 0.0, &|_, _| Some(env));
+    let loss = [0, 1, 2].map(|c| 1.0 - s.image_mean[c] / env[c]);
+    println!("{name}: energy loss {:.3?} %", loss.map(|l| 100.0 * l));
+    for (c, l) in loss.iter().enumerate() {
+        assert!(
+            *l <= ROUGH_MAX_LOSS,
+            "{name}: channel {c} loses {:.2} % > {:.2} %",
+            100.0 * l,
+            100.0 * ROUGH_MAX_LOSS
+        );
+    }
+}
+
+#[test]
+fn rough_conductor_mirror_sphere() {
+    assert_lossy_furnace(
+        "roughconductor",
+        &sphere(&format!(
+            r#"{{"type": "roughconductor", "material": "none", "distribution": "ggx", "alpha": {ROUGH_ALPHA}}}"#
+        )),
+    );
+}
+
+#[test]
+fn rough_dielectric_sphere() {
+    assert_lossy_furnace(
+        "roughdielectric",
+        &sphere(&format!(
+            r#"{{"type": "roughdielectric", "distribution": "ggx", "alpha": {ROUGH_ALPHA},
+                 "int_ior": 1.5, "ext_ior": 1.0}}"#
+        )),
+    );
+}
+
+/// Albedo of the grey furnace test.
+const GREY_ALBEDO: f64 = 0.5;
+
+#[test]
+fn grey_diffuse_sphere_conserves_energy() {
+    let env = constant_env_reference(ENV_RGB);
+    let s = stats(&sphere(&format!(
+        r#"{{"type": "diffuse", "reflectance": {GREY_ALBEDO}}}"#
+    )));
+    report("grey diffuse", &s, env);
+    let (w, h) = (RES as usize, RES as usize);
+    // Nothing exceeds the environment, anywhere.
+    s.assert_image_mean_at_most("grey diffuse", K_SIGMA, env);
+    s.assert_pixels("grey diffuse ≤ env", Tail::Upper, ALPHA, 0.0, &|_, _| {
+        Some(env)
+    });
+    // A convex albedo-ρ object in a furnace reads exactly ρ·L where it covers the pixel
+    // (one bounce, then the environment), and L where it does not (mixed pixels on the
+    // silhouette are skipped).
+    let on = |x, y| pixel_on_sphere(x, y, w, h, FOV, 1.0, CAM_DIST, true);
+    let off = |x, y| pixel_on_sphere(x, y, w, h, FOV, 1.0, CAM_DIST, false);
+    s.assert_pixels("grey diffuse = ρL", Tail::Both, ALPHA, 0.0, &|x, y| {
+        if on(x, y) {
+            Some(env.map(|e| GREY_ALBEDO * e))
+        } else if off(x, y) {
+            Some(env)
+        } else {
+            None
+        }
+    });
+    // And the covered pixels are clearly below 1 (the test above could pass on a
+    // renderer that ignored the albedo only if ρL were within noise of L).
+    let (m, se, n) = s.region_mean(on);
+    println!("grey diffuse: {n} covered pixels average {m:.5?} ± {se:.1e?}");
+    for c in 0..3 {
+        assert!(
+            m[c] + K_SIGMA * se[c] < env[c],
+            "covered pixels are not darker than the environment"
+        );
+    }
+}
