@@ -45,11 +45,16 @@ const ENV_RGB: [f32; 3] = [1.0, 1.0, 1.0];
 /// A furnace scene: the camera on +z looking at the origin, the environment, and `shapes`
 /// (JSON members, comma-separated; may be empty).
 fn furnace_scene(shapes: &str) -> String {
+    furnace_scene_rr(shapes, 1)
+}
+
+/// [`furnace_scene`] with Russian roulette from depth `rr_depth`.
+fn furnace_scene_rr(shapes: &str, rr_depth: u32) -> String {
     let sep = if shapes.is_empty() { "" } else { "," };
     format!(
         r#"{{"type": "scene",
             {sensor},
-            "integrator": {{"type": "path", "max_depth": -1, "rr_depth": 1}},
+            "integrator": {{"type": "path", "max_depth": -1, "rr_depth": {rr_depth}}},
             "env": {{"type": "constant", "radiance": {ENV_RGB:?}}}{sep}
             {shapes}}}"#,
         sensor = common::perspective(
@@ -77,10 +82,10 @@ fn stats(shapes: &str) -> SeedStats {
 /// Print what a test measured (visible with `--nocapture`).
 fn report(name: &str, s: &SeedStats, env: [f64; 3]) {
     println!(
-        "{name}: image mean {:.5?} (env {:.5?}), image σ {:.2e?}, per-pixel σ mean {:.2e} max {:.2e}, K {K}, spp {SPP}",
+        "{name}: image mean {:.5?} (env {:.5?}), image σ {}, per-pixel σ mean {:.2e} max {:.2e}, K {K}, spp {SPP}",
         s.image_mean,
         env,
-        s.image_se,
+        common::sci(s.image_se),
         s.mean_se(),
         s.max_se()
     );
@@ -132,9 +137,10 @@ fn smooth_mirror_sphere_is_exact() {
     assert_white_furnace("mirror", &mirror);
     // ...and exactly: the wavelengths are the first sample dimension, so at the same seed a
     // pixel that sees the environment through the mirror gets the same spectral sample as
-    // the pixel that sees it directly. The images agree to float rounding.
-    let with = common::render_with(&load(&furnace_scene(&mirror)), SPP, SEED, 1).image;
-    let without = common::render_with(&load(&furnace_scene("")), SPP, SEED, 1).image;
+    // the pixel that sees it directly. Without Russian roulette (which kills 5 % of the
+    // mirror paths and reweights the rest) the images agree to float rounding.
+    let with = common::render_with(&load(&furnace_scene_rr(&mirror, NO_RR)), SPP, SEED, 1).image;
+    let without = common::render_with(&load(&furnace_scene_rr("", NO_RR)), SPP, SEED, 1).image;
     let mut worst = 0.0f32;
     for (a, b) in with.data.iter().zip(&without.data) {
         for c in 0..3 {
@@ -147,6 +153,9 @@ fn smooth_mirror_sphere_is_exact() {
         "mirror furnace differs from the empty one by {worst:.3e} (relative)"
     );
 }
+
+/// An `rr_depth` no path of these scenes reaches.
+const NO_RR: u32 = 1000;
 
 /// Relative tolerance of the same-seed mirror comparison: float rounding of one Fresnel
 /// evaluation and one reflection (a few ulp of f32).
@@ -193,20 +202,148 @@ fn twosided_diffuse_rectangle_from_behind() {
 }
 
 /// GGX roughness of the rough-BSDF furnace tests.
-const ROUGH_ALPHA: f32 = 0.1;
-/// Largest accepted energy loss of the rough BSDFs at `ROUGH_ALPHA`, as a fraction of the
-/// environment, for the image average. Single-scattering microfacet models lose the light
-/// that would scatter more than once between microfacets, mostly at grazing angles (the
-/// sphere's rim). Measured at K = 16, spp = 64, seed 1 (image averages over R, G, B):
-/// roughconductor 0.16 % … 0.20 %, roughdielectric 0.44 % … 0.51 %; the bound leaves room
-/// for changes to the sampling but not for a lost lobe.
-const ROUGH_MAX_LOSS: f64 = 0.02;
+const ROUGH_ALPHA: f64 = 0.1;
 
-/// Rough BSDFs lose a little energy: never above the environment, pixel by pixel and on
-/// average, and on average within `ROUGH_MAX_LOSS` of it.
-fn assert_lossy_furnace(name: &str, shapes: &str) {
+/// Directional albedo E(μ) of a GGX conductor with F = 1 (Mitsuba's "none", η = 0, k = 1)
+/// and Smith's separable masking-shadowing G1(wo)·G1(wi) (as Mitsuba's `roughconductor`),
+/// at cos θo = `mu`: E = ∫ D(h) G1(wo) G1(wi) (wo·h)/μ dω_h over half-vectors whose
+/// mirrored direction wi lies above the surface. Midpoint quadrature in (ψ, φ) with
+/// θh = atan(α tan ψ), which follows GGX's heavy tail; 400 × 200 nodes agree with 800 × 200
+/// to 3·10⁻⁵.
+fn ggx_mirror_albedo(alpha: f64, mu: f64) -> f64 {
+    use std::f64::consts::{FRAC_PI_2, PI};
+    const N_PSI: usize = 400;
+    const N_PHI: usize = 200;
+    let a2 = alpha * alpha;
+    let g1 = |cos_v: f64| {
+        let tan2 = (1.0 - cos_v * cos_v) / (cos_v * cos_v);
+        2.0 / (1.0 + (1.0 + a2 * tan2).sqrt())
+    };
+    let o = [(1.0 - mu * mu).sqrt(), 0.0, mu];
+    let mut sum = 0.0;
+    for i in 0..N_PSI {
+        let psi = (i as f64 + 0.5) / N_PSI as f64 * FRAC_PI_2;
+        let tan_h = alpha * psi.tan();
+        let theta_h = tan_h.atan();
+        let dtheta =
+            alpha / (psi.cos().powi(2) * (1.0 + tan_h * tan_h)) * (FRAC_PI_2 / N_PSI as f64);
+        let (sin_h, cos_h) = theta_h.sin_cos();
+        let d = 1.0 / (PI * a2 * cos_h.powi(4) * (1.0 + tan_h * tan_h / a2).powi(2));
+        // φ over [0, π], doubled: the integrand is symmetric about the plane of wo.
+        for j in 0..N_PHI {
+            let phi = (j as f64 + 0.5) / N_PHI as f64 * PI;
+            let h = [sin_h * phi.cos(), sin_h * phi.sin(), cos_h];
+            let oh = o[0] * h[0] + o[2] * h[2];
+            let wi_z = 2.0 * oh * h[2] - o[2];
+            if oh <= 0.0 || wi_z <= 0.0 {
+                continue;
+            }
+            sum += d * g1(mu) * g1(wi_z) * oh / mu * sin_h * dtheta * (2.0 * PI / N_PHI as f64);
+        }
+    }
+    sum
+}
+
+/// Sub-pixel grid (per axis) of the expected furnace image of the rough mirror sphere.
+const SUBPIXELS: usize = 32;
+/// Nodes of the E(μ) table, uniform in μ ∈ (0, 1], linearly interpolated.
+const ALBEDO_TABLE: usize = 128;
+
+#[test]
+fn rough_conductor_mirror_sphere_matches_directional_albedo() {
+    // A single-scattering microfacet model loses the light that would leave after several
+    // bounces between microfacets; for GGX that includes ~1.3 % even at normal incidence
+    // (its heavy tail mirrors part of the light below the horizon). The sphere is convex,
+    // so a camera path scatters once and escapes: each pixel reads the environment times
+    // E(μ) averaged over the pixel, μ the cosine between the view ray and the normal.
     let env = constant_env_reference(ENV_RGB);
-    let s = stats(shapes);
+    let s = stats(&sphere(&format!(
+        r#"{{"type": "roughconductor", "material": "none", "distribution": "ggx", "alpha": {ROUGH_ALPHA}}}"#
+    )));
+    report("roughconductor", &s, env);
+    s.assert_image_mean_at_most("roughconductor ≤ env", K_SIGMA, env);
+    s.assert_pixels(
+        "roughconductor ≤ env",
+        Tail::Upper,
+        ALPHA,
+        0.0,
+        &|_, _| Some(env),
+    );
+
+    let table: Vec<f64> = (0..=ALBEDO_TABLE)
+        .map(|i| ggx_mirror_albedo(ROUGH_ALPHA, (i as f64 / ALBEDO_TABLE as f64).max(1e-3)))
+        .collect();
+    let albedo = |mu: f64| {
+        let x = mu.clamp(0.0, 1.0) * ALBEDO_TABLE as f64;
+        let i = (x as usize).min(ALBEDO_TABLE - 1);
+        let f = x - i as f64;
+        table[i] * (1.0 - f) + table[i + 1] * f
+    };
+    let n = RES as usize;
+    let tan_half = (0.5 * FOV.to_radians()).tan();
+    let mut expected = vec![0.0f64; n * n];
+    for (k, e) in expected.iter_mut().enumerate() {
+        let (px, py) = (k % n, k / n);
+        let mut sum = 0.0;
+        for a in 0..SUBPIXELS {
+            for b in 0..SUBPIXELS {
+                let u = (px as f64 + (a as f64 + 0.5) / SUBPIXELS as f64) / n as f64;
+                let v = (py as f64 + (b as f64 + 0.5) / SUBPIXELS as f64) / n as f64;
+                let (x, y) = ((1.0 - 2.0 * u) * tan_half, (1.0 - 2.0 * v) * tan_half);
+                // Impact parameter of the ray on the unit sphere: CAM_DIST · sin θ.
+                let b2 = CAM_DIST * CAM_DIST * (x * x + y * y) / (1.0 + x * x + y * y);
+                sum += if b2 < 1.0 {
+                    albedo((1.0 - b2).sqrt())
+                } else {
+                    1.0
+                };
+            }
+        }
+        *e = sum / (SUBPIXELS * SUBPIXELS) as f64;
+    }
+    let image_expected = expected.iter().sum::<f64>() / expected.len() as f64;
+    println!(
+        "roughconductor: E(1) = {:.5}, E(0.5) = {:.5}, E(0.1) = {:.5}; expected image mean {:.5} \
+         (loss {:.3} %), measured {:.5?}",
+        albedo(1.0),
+        albedo(0.5),
+        albedo(0.1),
+        image_expected,
+        100.0 * (1.0 - image_expected),
+        s.image_mean.map(|m| m / env[0]),
+    );
+    s.assert_image_mean(
+        "roughconductor = E(μ)",
+        K_SIGMA,
+        env.map(|e| e * image_expected),
+    );
+    let r = s.assert_pixels("roughconductor = E(μ)", Tail::Both, ALPHA, 0.0, &|x, y| {
+        Some(env.map(|e| e * expected[y * n + x]))
+    });
+    println!(
+        "roughconductor: max |t| {:.2} ≤ {:.2}",
+        r.max_abs_t, r.t_crit
+    );
+}
+
+/// Largest accepted energy loss of the rough dielectric at `ROUGH_ALPHA`, as a fraction of
+/// the environment, for the image average. Measured at K = 16, spp = 64, seed 1: 2.78 % …
+/// 2.93 % over R, G, B (the sphere covers 45 % of the image, so ~6.4 % of the light that
+/// meets it: at least two interfaces, each losing like the rough conductor above, ~3 %
+/// averaged over the disk). The bound leaves room for changes to the sampling, not for a
+/// lost lobe.
+const ROUGH_DIELECTRIC_MAX_LOSS: f64 = 0.04;
+
+#[test]
+fn rough_dielectric_sphere() {
+    // Rough dielectrics lose a little energy: never above the environment, pixel by pixel
+    // and on average, and on average within ROUGH_DIELECTRIC_MAX_LOSS of it.
+    let name = "roughdielectric";
+    let env = constant_env_reference(ENV_RGB);
+    let s = stats(&sphere(&format!(
+        r#"{{"type": "roughdielectric", "distribution": "ggx", "alpha": {ROUGH_ALPHA},
+             "int_ior": 1.5, "ext_ior": 1.0}}"#
+    )));
     report(name, &s, env);
     s.assert_image_mean_at_most(name, K_SIGMA, env);
     s.assert_pixels(name, Tail::Upper, ALPHA, 0.0, &|_, _| Some(env));
@@ -214,33 +351,12 @@ fn assert_lossy_furnace(name: &str, shapes: &str) {
     println!("{name}: energy loss {:.3?} %", loss.map(|l| 100.0 * l));
     for (c, l) in loss.iter().enumerate() {
         assert!(
-            *l <= ROUGH_MAX_LOSS,
+            *l <= ROUGH_DIELECTRIC_MAX_LOSS,
             "{name}: channel {c} loses {:.2} % > {:.2} %",
             100.0 * l,
-            100.0 * ROUGH_MAX_LOSS
+            100.0 * ROUGH_DIELECTRIC_MAX_LOSS
         );
     }
-}
-
-#[test]
-fn rough_conductor_mirror_sphere() {
-    assert_lossy_furnace(
-        "roughconductor",
-        &sphere(&format!(
-            r#"{{"type": "roughconductor", "material": "none", "distribution": "ggx", "alpha": {ROUGH_ALPHA}}}"#
-        )),
-    );
-}
-
-#[test]
-fn rough_dielectric_sphere() {
-    assert_lossy_furnace(
-        "roughdielectric",
-        &sphere(&format!(
-            r#"{{"type": "roughdielectric", "distribution": "ggx", "alpha": {ROUGH_ALPHA},
-                 "int_ior": 1.5, "ext_ior": 1.0}}"#
-        )),
-    );
 }
 
 /// Albedo of the grey furnace test.
@@ -276,7 +392,10 @@ fn grey_diffuse_sphere_conserves_energy() {
     // And the covered pixels are clearly below 1 (the test above could pass on a
     // renderer that ignored the albedo only if ρL were within noise of L).
     let (m, se, n) = s.region_mean(on);
-    println!("grey diffuse: {n} covered pixels average {m:.5?} ± {se:.1e?}");
+    println!(
+        "grey diffuse: {n} covered pixels average {m:.5?} ± {}",
+        common::sci(se)
+    );
     for c in 0..3 {
         assert!(
             m[c] + K_SIGMA * se[c] < env[c],

@@ -24,6 +24,7 @@
 //! [`ProceduralMedium`] (noise fBm, exponential height fog, plasma fractal); the last two are
 //! bounded by a coarse [`MajorantGrid`] traversed by a 3D-DDA.
 
+mod cumulus;
 mod emission;
 mod grid;
 mod grid_medium;
@@ -35,6 +36,7 @@ mod plasma;
 mod procedural;
 mod vol_file;
 
+pub use cumulus::Cumulus;
 pub use emission::Emission;
 pub use grid::{Filter, RgbGrid, VoxelGrid};
 pub use grid_medium::{GridAlbedo, GridMedium, GridMediumDesc, GridSigmaT, OutsideBounds};

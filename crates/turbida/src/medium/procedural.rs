@@ -21,6 +21,8 @@ pub enum Density {
     HeightFog(HeightFog),
     /// Diamond–square plasma fractal.
     Plasma(Plasma),
+    /// A cumulus cloud (puff envelope eroded by Worley fBm).
+    Cumulus(super::cumulus::Cumulus),
 }
 
 impl Density {
@@ -31,6 +33,7 @@ impl Density {
             Self::Noise(d) => d.density(p),
             Self::HeightFog(d) => d.density(p),
             Self::Plasma(d) => d.density(p),
+            Self::Cumulus(d) => d.density(p),
         }
     }
     /// A conservative maximum over a medium-space box (see each variant's docs).
@@ -40,6 +43,7 @@ impl Density {
             Self::Noise(d) => d.max_over(b),
             Self::HeightFog(d) => d.max_over(b),
             Self::Plasma(d) => d.max_over(b),
+            Self::Cumulus(d) => d.max_over(b),
         }
     }
 }

@@ -115,7 +115,7 @@ fn kind(p: &PluginDesc) -> Kind {
         P::Point(_) | P::Spot(_) | P::Directional(_) | P::Constant(_) | P::Envmap(_) => {
             Kind::Emitter
         }
-        P::Homogeneous(_) | P::Heterogeneous(_) => Kind::Medium,
+        P::Homogeneous(_) | P::Heterogeneous(_) | P::Procedural(_) => Kind::Medium,
         _ => Kind::Other,
     }
 }

@@ -145,6 +145,19 @@ default_fns! {
     d_g: f32 = 0.8;
     d_trilinear: String = "trilinear".into();
     d_clamp: String = "clamp".into();
+    d_unit_bounds: [Vec3Desc; 2] = [[0.0, 0.0, 0.0], [1.0, 1.0, 1.0]];
+    d_majorant_res: [u32; 3] = [16, 16, 16];
+    d_perlin: String = "perlin".into();
+    d_frequency: f32 = 4.0;
+    d_octaves: u32 = 4;
+    d_lacunarity: f32 = 2.0;
+    d_gain: f32 = 0.5;
+    d_levels: u32 = 5;
+    d_half_f: f32 = 0.5;
+    d_puffs: u32 = 8;
+    d_amplitude: f32 = 0.6;
+    d_sharpness: f32 = 4.0;
+    d_cloud_freq: f32 = 2.5;
     d_pixel_format: String = "rgb".into();
     d_component_format: String = "float32".into();
 }
@@ -257,6 +270,8 @@ pub enum PluginDesc {
     Homogeneous(HomogeneousDesc),
     /// Heterogeneous medium from volumes.
     Heterogeneous(HeterogeneousDesc),
+    /// Medium whose density is a procedural function (noise, fog, plasma, cumulus).
+    Procedural(ProceduralDesc),
     /// Dense voxel grid volume.
     Gridvolume(GridVolumeDesc),
     /// Constant volume.
@@ -321,6 +336,111 @@ pub struct HeterogeneousDesc {
     /// Mitsuba option (accepted).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub sample_emitters: Option<bool>,
+}
+
+/// `procedural` medium: σt = scale·density(p)·sigma_t, σs = albedo·σt, inside `bounds`
+/// (medium space) placed by `to_world`.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ProceduralDesc {
+    /// The density function.
+    pub density: DensityDesc,
+    /// Extinction per unit density (1/scene unit), before `scale`.
+    #[serde(default = "d_one_spec")]
+    pub sigma_t: SpectrumValue,
+    /// Single-scattering albedo.
+    #[serde(default = "d_albedo")]
+    pub albedo: SpectrumValue,
+    /// Multiplier of the density.
+    #[serde(default = "d_one")]
+    pub scale: f32,
+    /// Medium-space box outside which the density is 0 (`[[min], [max]]`).
+    #[serde(default = "d_unit_bounds")]
+    pub bounds: [Vec3Desc; 2],
+    /// Medium-to-world.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub to_world: Option<TransformDesc>,
+    /// Resolution of the majorant grid.
+    #[serde(default = "d_majorant_res")]
+    pub majorant_res: [u32; 3],
+    /// Phase function (default isotropic).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub phase: Option<Box<PluginDesc>>,
+    /// Emitted radiance (default none).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub radiance: Option<SpectrumValue>,
+}
+
+/// Density functions of a `procedural` medium.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(tag = "type", rename_all = "snake_case", deny_unknown_fields)]
+pub enum DensityDesc {
+    /// max(0, offset + Σ gainⁱ·noise(p·frequency·lacunarityⁱ)).
+    Fbm {
+        /// `perlin` or `worley`.
+        #[serde(default = "d_perlin")]
+        basis: String,
+        /// Lattice cells per medium unit.
+        #[serde(default = "d_frequency")]
+        frequency: f32,
+        /// Octaves (1..=16).
+        #[serde(default = "d_octaves")]
+        octaves: u32,
+        /// Frequency ratio of successive octaves.
+        #[serde(default = "d_lacunarity")]
+        lacunarity: f32,
+        /// Amplitude ratio of successive octaves.
+        #[serde(default = "d_gain")]
+        gain: f32,
+        /// Added before clamping at 0.
+        #[serde(default)]
+        offset: f32,
+        /// Seed.
+        #[serde(default)]
+        seed: u64,
+    },
+    /// Exponential height fog a·e^(−b·h), h measured along `up`.
+    HeightFog {
+        /// Density at h = 0.
+        #[serde(default = "d_one")]
+        a: f32,
+        /// Falloff per medium unit.
+        #[serde(default = "d_one")]
+        b: f32,
+        /// Up direction.
+        #[serde(default = "default_up")]
+        up: Vec3Desc,
+    },
+    /// Diamond–square plasma fractal on a (2ⁿ+1)³ lattice over [0,1]³.
+    Plasma {
+        /// n, 1..=7.
+        #[serde(default = "d_levels")]
+        levels: u32,
+        /// Amplitude ratio per level, (0, 1].
+        #[serde(default = "d_half_f")]
+        roughness: f32,
+        /// Seed.
+        #[serde(default)]
+        seed: u64,
+    },
+    /// A cumulus cloud spanning about [−1,1]×[0,1.2]×[−1,1].
+    Cumulus {
+        /// Seed of the puff layout and the noise.
+        #[serde(default)]
+        seed: u64,
+        /// Number of turrets around the central dome (1..=32).
+        #[serde(default = "d_puffs")]
+        puffs: u32,
+        /// Noise displacement amplitude.
+        #[serde(default = "d_amplitude")]
+        amplitude: f32,
+        /// Edge sharpness.
+        #[serde(default = "d_sharpness")]
+        sharpness: f32,
+        /// Noise frequency.
+        #[serde(default = "d_cloud_freq")]
+        frequency: f32,
+    },
 }
 
 /// `gridvolume`.

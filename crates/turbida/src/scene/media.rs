@@ -259,12 +259,141 @@ pub(super) fn medium(cx: &dyn BuildContext, el: &str, p: &PluginDesc) -> R<Mediu
                 phase: ph,
             })
         }
+        PluginDesc::Procedural(d) => procedural(cx, el, d),
         other => Err(cx.error(
             el,
             format!(
-                "expected a medium (homogeneous, heterogeneous), got \"{}\"",
+                "expected a medium (homogeneous, heterogeneous, procedural), got \"{}\"",
                 other.type_name()
             ),
         )),
     }
+}
+
+fn procedural(
+    cx: &dyn BuildContext,
+    el: &str,
+    d: &super::desc::ProceduralDesc,
+) -> R<MediumInstance> {
+    use super::desc::DensityDesc as D;
+    use crate::medium::{
+        Cumulus, Density, FbmNoise, HeightFog, NoiseBasis, Plasma, ProceduralMedium,
+    };
+    check_scale(cx, el, d.scale)?;
+    let de = |m: String| cx.error(&format!("{el}.density"), m);
+    let density = match &d.density {
+        D::Fbm {
+            basis,
+            frequency,
+            octaves,
+            lacunarity,
+            gain,
+            offset,
+            seed,
+        } => {
+            let basis = match basis.as_str() {
+                "perlin" => NoiseBasis::Perlin,
+                "worley" => NoiseBasis::Worley,
+                other => {
+                    return Err(de(format!(
+                        "basis: expected \"perlin\" or \"worley\", got \"{other}\""
+                    )));
+                }
+            };
+            Density::Noise(
+                FbmNoise::new(
+                    basis,
+                    *frequency,
+                    *octaves,
+                    *lacunarity,
+                    *gain,
+                    *offset,
+                    *seed,
+                )
+                .map_err(de)?,
+            )
+        }
+        D::HeightFog { a, b, up } => {
+            Density::HeightFog(HeightFog::new(*a, *b, Vec3::from_array(*up)).map_err(de)?)
+        }
+        D::Plasma {
+            levels,
+            roughness,
+            seed,
+        } => Density::Plasma(Plasma::new(*levels, *roughness, *seed).map_err(de)?),
+        D::Cumulus {
+            seed,
+            puffs,
+            amplitude,
+            sharpness,
+            frequency,
+        } => Density::Cumulus(
+            Cumulus::new(*seed, *puffs, *amplitude, *sharpness, *frequency).map_err(de)?,
+        ),
+    };
+    // σs = albedo·σt and σa = (1 − albedo)·σt, formed in RGB and upsampled once (exact for
+    // grey values; for colours a product of upsampled spectra would need a product type).
+    let rgb_of = |v: &SpectrumValue, key: &str| -> R<[f32; 3]> {
+        let rgb = match v {
+            SpectrumValue::Value(x) => [*x; 3],
+            SpectrumValue::Rgb(c) => *c,
+            SpectrumValue::Plugin(p) => match p.as_ref() {
+                PluginDesc::Rgb(r) => r.value,
+                _ => {
+                    return Err(cx.error(
+                        &format!("{el}.{key}"),
+                        "a procedural medium takes a number or an RGB triple here".into(),
+                    ));
+                }
+            },
+        };
+        if rgb.iter().all(|x| x.is_finite() && *x >= 0.0) {
+            Ok(rgb)
+        } else {
+            Err(cx.error(
+                &format!("{el}.{key}"),
+                format!("expected finite non-negative values, got {rgb:?}"),
+            ))
+        }
+    };
+    let st = rgb_of(&d.sigma_t, "sigma_t")?;
+    let al = rgb_of(&d.albedo, "albedo")?;
+    if al.iter().any(|&a| a > 1.0) {
+        return Err(cx.error(
+            &format!("{el}.albedo"),
+            format!("an albedo must lie in [0, 1], got {al:?}"),
+        ));
+    }
+    let to_spec = |c: [f32; 3]| {
+        if c[0] == c[1] && c[1] == c[2] {
+            Spectrum::Constant(c[0])
+        } else {
+            Spectrum::from_rgb(c, RgbKind::Unbounded)
+        }
+    };
+    let sigma_s = to_spec(std::array::from_fn(|i| st[i] * al[i]));
+    let sigma_a = to_spec(std::array::from_fn(|i| st[i] * (1.0 - al[i])));
+    let bounds = Bounds3::new(Vec3::from_array(d.bounds[0]), Vec3::from_array(d.bounds[1]));
+    let to_world =
+        transform(d.to_world.as_ref()).map_err(|m| cx.error(&format!("{el}.to_world"), m))?;
+    let res = d.majorant_res.map(|r| r as usize);
+    if res.iter().any(|&r| r == 0 || r > 256) {
+        return Err(cx.error(
+            &format!("{el}.majorant_res"),
+            format!("expected 1..=256 per axis, got {:?}", d.majorant_res),
+        ));
+    }
+    let mut m = ProceduralMedium::new(density, sigma_a, sigma_s, d.scale, bounds, to_world, res)
+        .map_err(|m| cx.error(el, m))?;
+    if let Some(le) = &d.radiance {
+        let le = spectrum(le, RgbKind::Illuminant)
+            .map_err(|m| cx.error(&format!("{el}.radiance"), m))?;
+        m = m
+            .with_emission(le)
+            .map_err(|m| cx.error(&format!("{el}.radiance"), m))?;
+    }
+    Ok(MediumInstance {
+        medium: Medium::Procedural(m),
+        phase: phase(cx, el, d.phase.as_deref())?,
+    })
 }

@@ -515,10 +515,17 @@ pub const ENV_REFERENCE_SPP: u32 = 1 << 16;
 /// value rather than against `radiance`.
 #[must_use]
 pub fn constant_env_reference(radiance: [f32; 3]) -> [f64; 3] {
+    constant_env_reference_json(&format!("{radiance:?}"))
+}
+
+/// [`constant_env_reference`] for a radiance given as JSON text (a number, an RGB triple
+/// or a spectrum plugin).
+#[must_use]
+pub fn constant_env_reference_json(radiance: &str) -> [f64; 3] {
     let json = format!(
         r#"{{"type": "scene", {},
             "integrator": {{"type": "path", "max_depth": -1}},
-            "env": {{"type": "constant", "radiance": {radiance:?}}}}}"#,
+            "env": {{"type": "constant", "radiance": {radiance}}}}}"#,
         perspective([0.0, 0.0, 3.0], [0.0, 0.0, 0.0], 30.0, 1, 1, "sobol")
     );
     let out = render_with(&load(&json), ENV_REFERENCE_SPP, 0, THREADS);
@@ -604,4 +611,38 @@ pub fn pixel_on_sphere(
         let cy = (h as f64 / 2.0).clamp(y as f64, y as f64 + 1.0);
         perspective_tan2(cx / w as f64, cy / h as f64, fov, aspect) > limit
     }
+}
+
+/// `[a, b, c]` in scientific notation with two decimals, for messages.
+#[must_use]
+pub fn sci(v: [f64; 3]) -> String {
+    format!("[{:.2e}, {:.2e}, {:.2e}]", v[0], v[1], v[2])
+}
+
+/// The expected image of a `w`×`h` render with a box filter: `f(u, v)` (film position in
+/// [0, 1]², (0, 0) top-left) averaged over each pixel on a `sub`×`sub` midpoint grid.
+#[must_use]
+pub fn pixel_averages(w: usize, h: usize, sub: usize, f: impl Fn(f64, f64) -> f64) -> Vec<f64> {
+    let mut out = vec![0.0; w * h];
+    for (k, e) in out.iter_mut().enumerate() {
+        let (px, py) = (k % w, k / w);
+        let mut s = 0.0;
+        for a in 0..sub {
+            for b in 0..sub {
+                let u = (px as f64 + (a as f64 + 0.5) / sub as f64) / w as f64;
+                let v = (py as f64 + (b as f64 + 0.5) / sub as f64) / h as f64;
+                s += f(u, v);
+            }
+        }
+        *e = s / (sub * sub) as f64;
+    }
+    out
+}
+
+/// Camera-space (x, y) at unit depth of film position (u, v) for a perspective camera of
+/// horizontal field of view `fov` degrees and aspect `aspect` (Mitsuba: +x is image-left).
+#[must_use]
+pub fn perspective_xy(u: f64, v: f64, fov: f64, aspect: f64) -> (f64, f64) {
+    let t = (0.5 * fov.to_radians()).tan();
+    ((1.0 - 2.0 * u) * t, (1.0 - 2.0 * v) * t / aspect)
 }
