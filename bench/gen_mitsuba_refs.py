@@ -1,6 +1,7 @@
-"""Render the Mitsuba 3 reference images for the canonical surface scenes.
+"""Render the Mitsuba 3 reference images for the canonical surface and media scenes.
 
     .venv/bin/python bench/gen_mitsuba_refs.py [--spp 16384] [--scenes cornell_box ...] [--preview]
+    .venv/bin/python bench/gen_mitsuba_refs.py --set media [--spp 16384] [--preview] [--preview-hires 256]
 
 For each ``scenes/<name>.xml`` it loads the scene unchanged (``res=64``), wraps the scene's own
 ``path`` integrator in Mitsuba's ``moment`` integrator and renders in passes of
@@ -17,6 +18,12 @@ and ``tests/refs/refs.json`` with the metadata (Mitsuba version, variant, spp, s
 mean RGB). ``--preview`` also writes sRGB PNGs of the 64x64 means to ``bench/results/previews``.
 Uses ``llvm_ad_spectral`` when libLLVM 19 is available (set DRJIT_LIBLLVM_PATH or install
 Debian's libllvm19), else ``scalar_spectral``; ``--variant`` forces one.
+
+``--set media`` does the same for the participating-media scenes ``scenes/media/<name>.xml``
+(their own ``volpath`` integrator, wrapped in ``moment``) and writes to ``tests/refs/media/``,
+for ``tests/python/test_mitsuba_media_compare.py``; its self-check uses that test's spp
+(MEDIA_TEST_SPP). ``--preview-hires SPP`` also renders each scene at 256x256 with SPP samples
+(sRGB PNG ``bench/results/previews/<name>_mitsuba_256.png``), to look at the scenes.
 """
 
 from __future__ import annotations
@@ -35,6 +42,16 @@ sys.path.insert(0, str(REPO / "tests" / "python"))
 import _refcheck as rc  # noqa: E402  (the test suite's checks and settings)
 
 SCENES = ["cornell_box", "glass_sphere", "envmap", "mesh"]
+# Participating-media scenes (scenes/media/, refs in tests/refs/media/). Keep MEDIA_SCENES and
+# MEDIA_TEST_SPP equal to SCENES and SPP in tests/python/test_mitsuba_media_compare.py (the
+# test checks the spp recorded in refs.json's "selfcheck").
+MEDIA_SCENES = ["homogeneous_box", "hg_sphere_sun", "hetero_cloud", "chromatic_medium"]
+MEDIA_TEST_SPP = 1024
+SETS = {
+    # name: (scene directory, default output directory, scene list, the test's spp)
+    "surface": (REPO / "scenes", REPO / "tests" / "refs", SCENES, rc.COMPARE_SPP),
+    "media": (REPO / "scenes" / "media", REPO / "tests" / "refs" / "media", MEDIA_SCENES, MEDIA_TEST_SPP),
+}
 RES = rc.COMPARE_RES
 SELFCHECK_SEED = 1_000_003  # far from the reference passes' seeds
 DEFAULT_SPP = 16384
@@ -88,22 +105,29 @@ def render_moments(path: Path, spp: int, pass_spp: int, seed: int):
     return m1, m2 - m1 * m1, npass * pass_spp
 
 
-def selfcheck(name: str, ref_xyz: np.ndarray, var_xyz: np.ndarray, ref_spp: int) -> dict:
+def selfcheck(
+    name: str,
+    ref_xyz: np.ndarray,
+    var_xyz: np.ndarray,
+    ref_spp: int,
+    scene_dir: Path = REPO / "scenes",
+    test_spp: int = rc.COMPARE_SPP,
+) -> dict:
     """Render with Mitsuba at the test's spp and an unrelated seed; apply the test's checks."""
     import mitsuba as mi
 
-    scene = mi.load_file(str(REPO / "scenes" / f"{name}.xml"), res=RES, spp=rc.COMPARE_SPP)
-    img = np.array(mi.render(scene, spp=rc.COMPARE_SPP, seed=SELFCHECK_SEED), dtype=np.float64)
+    scene = mi.load_file(str(scene_dir / f"{name}.xml"), res=RES, spp=test_spp)
+    img = np.array(mi.render(scene, spp=test_spp, seed=SELFCHECK_SEED), dtype=np.float64)
     ours_xyz = rc.rgb_to_xyz(img[..., :3])
     # Round-trip the reference through float32 RGB exactly as the test reads it.
     ref_rgb = (ref_xyz @ XYZ_TO_RGB.T).astype(np.float32)
     ref_xyz32 = rc.rgb_to_xyz(ref_rgb)
-    zt = rc.z_test(ours_xyz, ref_xyz32, var_xyz.astype(np.float32), rc.COMPARE_SPP)
+    zt = rc.z_test(ours_xyz, ref_xyz32, var_xyz.astype(np.float32), test_spp)
     ratio = rc.mean_ratio(img[..., :3], ref_rgb)
     rmse = rc.rmse_xyz(ours_xyz, ref_xyz32)
-    exp_rmse = rc.expected_rmse_xyz(var_xyz, rc.COMPARE_SPP, ref_spp)
+    exp_rmse = rc.expected_rmse_xyz(var_xyz, test_spp, ref_spp)
     return {
-        "spp": rc.COMPARE_SPP,
+        "spp": test_spp,
         "seed": SELFCHECK_SEED,
         "z_fail": zt.n_fail,
         "z_allowed": zt.n_allowed,
@@ -112,8 +136,22 @@ def selfcheck(name: str, ref_xyz: np.ndarray, var_xyz: np.ndarray, ref_spp: int)
         "rmse_xyz": round(rmse, 5),
         "expected_rmse_xyz": round(exp_rmse, 5),
         "rmse_over_expected": round(rmse / exp_rmse, 3),
-        "mean_stderr_rel_xyz": [round(float(x), 5) for x in rc.mean_stderr_rel(var_xyz, ref_xyz, rc.COMPARE_SPP)],
+        "mean_stderr_rel_xyz": [round(float(x), 5) for x in rc.mean_stderr_rel(var_xyz, ref_xyz, test_spp)],
     }
+
+
+def inputs_sha1(xml: Path) -> str:
+    """SHA-1 over the scene XML and the files it names (``name="filename"``) that exist relative
+    to it, so a test can tell when a reference is older than its scene."""
+    import hashlib
+    import re
+
+    h = hashlib.sha1(xml.read_bytes())
+    for fn in re.findall(r'name="filename"\s+value="([^"$]+)"', xml.read_text()):
+        f = xml.parent / fn
+        if f.is_file():
+            h.update(f.read_bytes())
+    return h.hexdigest()
 
 
 def write_exr(path: Path, arr: np.ndarray) -> None:
@@ -136,10 +174,18 @@ def main() -> None:
     ap.add_argument("--spp", type=int, default=DEFAULT_SPP)
     ap.add_argument("--pass-spp", type=int, default=DEFAULT_PASS_SPP)
     ap.add_argument("--seed", type=int, default=DEFAULT_SEED)
-    ap.add_argument("--scenes", nargs="*", default=SCENES)
+    ap.add_argument("--set", choices=sorted(SETS), default="surface", help="scene set (default: surface)")
+    ap.add_argument("--scenes", nargs="*", default=None, help="default: every scene of the set")
     ap.add_argument("--variant", default=None)
-    ap.add_argument("--out", type=Path, default=REPO / "tests" / "refs")
+    ap.add_argument("--out", type=Path, default=None, help="default: tests/refs (surface) or tests/refs/media")
     ap.add_argument("--preview", action="store_true")
+    ap.add_argument(
+        "--preview-hires",
+        type=int,
+        default=0,
+        metavar="SPP",
+        help="also render each scene at 256x256 with SPP samples to bench/results/previews/<name>_mitsuba_256.png",
+    )
     ap.add_argument(
         "--no-selfcheck",
         action="store_true",
@@ -147,6 +193,9 @@ def main() -> None:
     )
     ap.add_argument("--selfcheck-only", action="store_true", help="only re-run the self-check on the stored refs")
     args = ap.parse_args()
+    scene_dir, default_out, default_scenes, test_spp = SETS[args.set]
+    args.out = args.out or default_out
+    args.scenes = args.scenes or default_scenes
 
     variant = pick_variant(args.variant)
     import mitsuba as mi
@@ -163,11 +212,19 @@ def main() -> None:
         if args.selfcheck_only:
             ref_rgb = np.array(mi.Bitmap(str(args.out / f"{name}_mean.exr")), dtype=np.float64)
             var_xyz = np.array(mi.Bitmap(str(args.out / f"{name}_var.exr")), dtype=np.float64)
-            meta[name]["selfcheck"] = selfcheck(name, rc.rgb_to_xyz(ref_rgb), var_xyz, meta[name]["spp"])
+            meta[name]["selfcheck"] = selfcheck(
+                name, rc.rgb_to_xyz(ref_rgb), var_xyz, meta[name]["spp"], scene_dir, test_spp
+            )
             print(name, json.dumps(meta[name]["selfcheck"]), flush=True)
             continue
+        if args.preview_hires:
+            prev = REPO / "bench" / "results" / "previews"
+            prev.mkdir(parents=True, exist_ok=True)
+            hi = mi.load_file(str(scene_dir / f"{name}.xml"), res=256, spp=args.preview_hires)
+            img = np.array(mi.render(hi, spp=args.preview_hires, seed=args.seed), dtype=np.float64)[..., :3]
+            write_png(prev / f"{name}_mitsuba_256.png", img, scale=1)
         t0 = time.time()
-        mean_xyz, var_xyz, spp = render_moments(REPO / "scenes" / f"{name}.xml", args.spp, pass_spp, args.seed)
+        mean_xyz, var_xyz, spp = render_moments(scene_dir / f"{name}.xml", args.spp, pass_spp, args.seed)
         dt = time.time() - t0
         mean_rgb = mean_xyz @ XYZ_TO_RGB.T
         write_exr(args.out / f"{name}_mean.exr", mean_rgb)
@@ -191,8 +248,10 @@ def main() -> None:
             "max_var_xyz": round(float(var_xyz.max()), 4),
             "median_rel_stderr_Y": round(float(np.median(rel_se[..., 1])), 5),
         }
+        if args.set != "surface":
+            entry["inputs_sha1"] = inputs_sha1(scene_dir / f"{name}.xml")
         if not args.no_selfcheck:
-            entry["selfcheck"] = selfcheck(name, mean_xyz, var_xyz, spp)
+            entry["selfcheck"] = selfcheck(name, mean_xyz, var_xyz, spp, scene_dir, test_spp)
         meta[name] = entry
         print(name, json.dumps(entry), flush=True)
     meta_path.write_text(json.dumps(meta, indent=1, sort_keys=True) + "\n")

@@ -75,11 +75,11 @@ fn code_blocks(doc: &str) -> Vec<Block> {
 
 /// Check one ```json block; `Err` says what is wrong.
 fn check_json_block(doc: &str, b: &Block) -> Result<(), String> {
-    let value: Value =
-        serde_json::from_str(&b.text).map_err(|e| format!("not valid JSON: {e}"))?;
+    let value: Value = serde_json::from_str(&b.text).map_err(|e| format!("not valid JSON: {e}"))?;
     let Some(ty) = value.get("type").and_then(Value::as_str) else {
-        return Err("a JSON example must be a whole scene or one plugin (an object with \"type\")"
-            .into());
+        return Err(
+            "a JSON example must be a whole scene or one plugin (an object with \"type\")".into(),
+        );
     };
     let file = docs_dir().join(doc);
     if ty == "scene" {
@@ -141,7 +141,12 @@ fn check_doc_examples(doc: &str) -> usize {
         };
         checked += 1;
         if let Err(e) = result {
-            let _ = writeln!(failures, "docs/{doc}:{}: ```{} block: {e}\n", b.line, b.lang());
+            let _ = writeln!(
+                failures,
+                "docs/{doc}:{}: ```{} block: {e}\n",
+                b.line,
+                b.lang()
+            );
         }
     }
     assert!(failures.is_empty(), "doc examples that fail:\n\n{failures}");
@@ -164,7 +169,11 @@ fn mitsuba_xml_examples_import() {
 
 /// The words between backticks in `s`: "expected one of `a`, `b`" → [a, b].
 fn backticked(s: &str) -> Vec<String> {
-    s.split('`').skip(1).step_by(2).map(str::to_string).collect()
+    s.split('`')
+        .skip(1)
+        .step_by(2)
+        .map(str::to_string)
+        .collect()
 }
 
 /// Every plugin type, from the schema's own error message for an unknown type.
@@ -183,12 +192,46 @@ fn plugin_types() -> Vec<String> {
     types
 }
 
-/// The keys a plugin type accepts, from serde's message for an unknown key.
-fn schema_keys(ty: &str) -> BTreeSet<String> {
-    let probe = json!({"type": ty, "__doc_probe__": 0});
-    let err = serde_json::from_value::<PluginDesc>(probe)
-        .expect_err("the probe key is unknown")
-        .to_string();
+/// Where a tagged object is tried: as a plugin of its own, or as the value of `key` inside a
+/// minimal instance of another plugin (nested tagged families such as `procedural.density`).
+#[derive(Clone)]
+enum Site {
+    Plugin,
+    Nested {
+        parent: serde_json::Map<String, Value>,
+        key: String,
+    },
+}
+
+impl Site {
+    fn embed(&self, obj: Value) -> Value {
+        match self {
+            Self::Plugin => obj,
+            Self::Nested { parent, key } => {
+                let mut p = parent.clone();
+                p.insert(key.clone(), obj);
+                Value::Object(p)
+            }
+        }
+    }
+    fn extract(&self, plugin: Value) -> Value {
+        match self {
+            Self::Plugin => plugin,
+            Self::Nested { key, .. } => plugin[key.as_str()].clone(),
+        }
+    }
+    fn parse(&self, obj: &serde_json::Map<String, Value>) -> Result<PluginDesc, String> {
+        serde_json::from_value::<PluginDesc>(self.embed(Value::Object(obj.clone())))
+            .map_err(|e| e.to_string())
+    }
+}
+
+/// The keys a type accepts, from serde's message for an unknown key.
+fn schema_keys(site: &Site, ty: &str) -> BTreeSet<String> {
+    let mut probe = serde_json::Map::new();
+    probe.insert("type".into(), json!(ty));
+    probe.insert("__doc_probe__".into(), json!(0));
+    let err = site.parse(&probe).expect_err("the probe key is unknown");
     if err.contains("there are no fields") {
         return BTreeSet::new();
     }
@@ -198,10 +241,35 @@ fn schema_keys(ty: &str) -> BTreeSet<String> {
     backticked(list).into_iter().collect()
 }
 
+/// The variants of the tagged enum at `site`, if `{"type": "__none__"}` there is refused as an
+/// unknown variant.
+fn variants(site: &Site) -> Option<Vec<String>> {
+    let mut probe = serde_json::Map::new();
+    probe.insert("type".into(), json!("__none__"));
+    let err = site.parse(&probe).err()?;
+    let rest = err.strip_prefix("unknown variant `__none__`, expected one of")?;
+    Some(backticked(rest))
+}
+
 /// The smallest valid instance of a type, serialised: the keys that had to be supplied
 /// (required) and the serialised object (defaults of the others).
-fn schema_defaults(ty: &str) -> (BTreeSet<String>, serde_json::Map<String, Value>) {
-    let fillers = [
+fn schema_defaults(site: &Site, ty: &str) -> (BTreeSet<String>, serde_json::Map<String, Value>) {
+    let (required, obj) = minimal(site, ty);
+    let plugin = site.parse(&obj).expect("the minimal instance parses");
+    let value = site.extract(serde_json::to_value(&plugin).expect("serialises"));
+    let Value::Object(mut m) = value else {
+        panic!("{ty} does not serialise to an object");
+    };
+    m.remove("type");
+    for k in &required {
+        m.remove(k);
+    }
+    (required, m)
+}
+
+/// `{"type": ty}` plus a filler for every required key.
+fn minimal(site: &Site, ty: &str) -> (BTreeSet<String>, serde_json::Map<String, Value>) {
+    let static_fillers = [
         json!("x"),
         json!(1.0),
         json!([]),
@@ -212,33 +280,34 @@ fn schema_defaults(ty: &str) -> (BTreeSet<String>, serde_json::Map<String, Value
     obj.insert("type".into(), json!(ty));
     let mut required = BTreeSet::new();
     'fill: for _ in 0..8 {
-        let err = match serde_json::from_value::<PluginDesc>(Value::Object(obj.clone())) {
-            Ok(p) => {
-                let Value::Object(mut m) = serde_json::to_value(&p).expect("serialises") else {
-                    panic!("{ty} does not serialise to an object");
-                };
-                m.remove("type");
-                for k in &required {
-                    m.remove(k);
-                }
-                return (required, m);
-            }
-            Err(e) => e.to_string(),
+        let err = match site.parse(&obj) {
+            Ok(_) => return (required, obj),
+            Err(e) => e,
         };
         let key = err
             .strip_prefix("missing field `")
             .and_then(|r| r.split('`').next())
             .unwrap_or_else(|| panic!("{ty}: cannot make a minimal instance: {err}"))
             .to_string();
-        for f in &fillers {
-            obj.insert(key.clone(), f.clone());
-            match serde_json::from_value::<PluginDesc>(Value::Object(obj.clone())) {
+        // A nested tagged enum of its own: take its first variant.
+        let dynamic = match site {
+            Site::Plugin => variants(&Site::Nested {
+                parent: obj.clone(),
+                key: key.clone(),
+            })
+            .and_then(|v| v.into_iter().next())
+            .map(|v| json!({"type": v})),
+            Site::Nested { .. } => None,
+        };
+        for f in static_fillers.iter().cloned().chain(dynamic) {
+            obj.insert(key.clone(), f);
+            match site.parse(&obj) {
                 Ok(_) => {}
-                Err(e) if e.to_string().starts_with("missing field `") => {
-                    if e.to_string().contains(&format!("`{key}`")) {
-                        continue;
-                    }
-                }
+                // Progress: now another key of the same object is missing.
+                Err(e)
+                    if e.strip_prefix("missing field `")
+                        .and_then(|r| r.split('`').next())
+                        .is_some_and(|k| k != key && k != "type" && !obj.contains_key(k)) => {}
                 Err(_) => continue,
             }
             required.insert(key);
@@ -247,6 +316,28 @@ fn schema_defaults(ty: &str) -> (BTreeSet<String>, serde_json::Map<String, Value
         panic!("{ty}: no filler value is accepted for the required key {key}");
     }
     panic!("{ty}: too many required keys");
+}
+
+/// Nested tagged families other than plugins: `(site, variants)` for every key of every plugin
+/// that holds an internally tagged enum of its own (such as `procedural.density`).
+fn nested_families(plugin_types: &[String]) -> Vec<(String, Site, Vec<String>)> {
+    let mut out = Vec::new();
+    for ty in plugin_types {
+        let (_, parent) = minimal(&Site::Plugin, ty);
+        for key in schema_keys(&Site::Plugin, ty) {
+            let site = Site::Nested {
+                parent: parent.clone(),
+                key: key.clone(),
+            };
+            if let Some(v) = variants(&site) {
+                if v.iter().any(|x| x == "diffuse") {
+                    continue; // a nested plugin, documented in its own section
+                }
+                out.push((format!("{ty}.{key}"), site, v));
+            }
+        }
+    }
+    out
 }
 
 /// A heading line: its level and text.
@@ -322,7 +413,10 @@ fn default_matches(cell: &str, want: &Value) -> bool {
     fn eq(a: &Value, b: &Value) -> bool {
         match (a, b) {
             (Value::Number(x), Value::Number(y)) => {
-                let (x, y) = (x.as_f64().unwrap_or(f64::NAN), y.as_f64().unwrap_or(f64::NAN));
+                let (x, y) = (
+                    x.as_f64().unwrap_or(f64::NAN),
+                    y.as_f64().unwrap_or(f64::NAN),
+                );
                 (x - y).abs() <= 1e-6 * x.abs().max(y.abs()).max(1.0)
             }
             (Value::Array(x), Value::Array(y)) => {
@@ -345,16 +439,32 @@ fn type_ok(cell: &str, default: &Value) -> bool {
     }
 }
 
+/// Every documented type: plugins, then the variants of nested families.
+fn documented_types() -> Vec<(String, Site, String)> {
+    let plugins = plugin_types();
+    let mut out: Vec<(String, Site, String)> = plugins
+        .iter()
+        .map(|t| (t.clone(), Site::Plugin, format!("plugin `{t}`")))
+        .collect();
+    for (at, site, variants) in nested_families(&plugins) {
+        for v in variants {
+            out.push((v.clone(), site.clone(), format!("`{v}` (in {at})")));
+        }
+    }
+    out
+}
+
 #[test]
 fn every_plugin_has_a_section() {
     let doc = read_doc("scene-format.md");
-    let missing: Vec<String> = plugin_types()
+    let missing: Vec<String> = documented_types()
         .into_iter()
-        .filter(|t| section(&doc, t).is_none())
+        .filter(|(t, _, _)| section(&doc, t).is_none())
+        .map(|(_, _, what)| what)
         .collect();
     assert!(
         missing.is_empty(),
-        "docs/scene-format.md has no section heading naming these plugin types: {}",
+        "docs/scene-format.md has no section heading naming these types: {}",
         missing.join(", ")
     );
 }
@@ -363,14 +473,14 @@ fn every_plugin_has_a_section() {
 fn parameter_tables_match_the_schema() {
     let doc = read_doc("scene-format.md");
     let mut problems = String::new();
-    for ty in plugin_types() {
+    for (ty, site, what) in documented_types() {
         let Some((line, lines)) = section(&doc, &ty) else {
             continue; // reported by every_plugin_has_a_section
         };
         let mut complain = |m: String| {
-            let _ = writeln!(problems, "docs/scene-format.md:{line}: `{ty}`: {m}");
+            let _ = writeln!(problems, "docs/scene-format.md:{line}: {what}: {m}");
         };
-        let keys = schema_keys(&ty);
+        let keys = schema_keys(&site, &ty);
         let Some(rows) = parameter_table(&lines) else {
             if !keys.is_empty() {
                 complain(format!(
@@ -386,7 +496,7 @@ fn parameter_tables_match_the_schema() {
         for k in documented.difference(&keys) {
             complain(format!("key `{k}` is in the table but not in the schema"));
         }
-        let (required, defaults) = schema_defaults(&ty);
+        let (required, defaults) = schema_defaults(&site, &ty);
         for r in &rows {
             if required.contains(&r.key) {
                 if r.default != "required" {
@@ -417,23 +527,28 @@ fn parameter_tables_match_the_schema() {
             }
         }
     }
-    assert!(problems.is_empty(), "parameter tables out of date:\n{problems}");
+    assert!(
+        problems.is_empty(),
+        "parameter tables out of date:\n{problems}"
+    );
 }
 
 /// The helpers above read what they claim to read (a broken reader would pass vacuously).
 #[test]
 fn schema_readers_work() {
+    let p = Site::Plugin;
     assert_eq!(
-        schema_keys("diffuse"),
+        schema_keys(&p, "diffuse"),
         BTreeSet::from(["reflectance".to_string()])
     );
-    assert!(schema_keys("box").is_empty());
-    let (required, defaults) = schema_defaults("obj");
+    assert!(schema_keys(&p, "box").is_empty());
+    let (required, defaults) = schema_defaults(&p, "obj");
     assert_eq!(required, BTreeSet::from(["filename".to_string()]));
     assert_eq!(defaults["face_normals"], json!(false));
-    let (required, defaults) = schema_defaults("dielectric");
+    let (required, defaults) = schema_defaults(&p, "dielectric");
     assert!(required.is_empty());
     assert_eq!(defaults["int_ior"], json!("bk7"));
+    assert!(variants(&p).is_some_and(|v| v.len() > 40));
     assert!(default_matches("`[0, 1, 0]`", &json!([0.0, 1.0, 0.0])));
     assert!(default_matches("`0.01`", &json!(0.01f32)));
     assert!(!default_matches("0.5", &json!(0.5)));
