@@ -4,6 +4,9 @@
 //! (luxpop.com / Palik data). Data of a few materials do not span the whole range;
 //! their spectra are 0 outside the data, as Mitsuba's. Do not edit by hand.
 
+// Measured values that happen to be close to π or τ are data, not constants.
+#![allow(clippy::approx_constant)]
+
 use crate::spectrum::Spectrum;
 
 /// (name, η wavelengths nm, η, k wavelengths nm, k).
