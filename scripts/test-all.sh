@@ -24,7 +24,7 @@ fi
 
 echo "== pytest"
 set +e
-TURBIDA_BIN="$PWD/target/release/turbida" "$VENV/bin/python" -m pytest -q -ra tests/python "$@"
+TURBIDA_BIN="$PWD/target/release/turbida" "$VENV/bin/python" -m pytest -q -ra --runslow tests/python "$@"
 rc=$?
 set -e
 if [ "$rc" -eq 5 ]; then

@@ -491,24 +491,33 @@ fn sphere_light_fills_its_solid_angle() {
     }
     let analytic = 0.5 * (1.0 - cos_alpha);
     // Weighting a pixel's mean by its solid angle ignores the variation of sin θ inside the
-    // pixel; the same weighting of the exact coverage measures that error.
-    let discretisation = (frac_coverage - analytic).abs();
+    // pixel. The same weighting of the exact coverage measures that error, which must be
+    // small for the comparison of the render with the analytic fraction to mean anything.
+    let discretisation = frac_coverage / analytic - 1.0;
     println!(
         "sphere light: solid-angle fraction {frac:.6?} ± {} (/ reference: {:.6?}), analytic {analytic:.6}, \
-         discretisation {discretisation:.1e}",
+         pixel-weighted coverage {frac_coverage:.6} (relative discretisation error {discretisation:.1e})",
         sci(var.map(f64::sqrt)),
         [0, 1, 2].map(|c| frac[c] / reference[c])
     );
+    assert!(
+        discretisation.abs() <= SOLID_ANGLE_DISCRETISATION_TOL,
+        "the panorama's pixel-weighted coverage {frac_coverage:.6} is not the analytic fraction {analytic:.6}"
+    );
     for c in 0..3 {
-        let bound = K_SIGMA * var[c].sqrt() + discretisation * reference[c];
+        let bound = K_SIGMA * var[c].sqrt();
         assert!(
-            (frac[c] - analytic * reference[c]).abs() <= bound,
-            "sphere light: channel {c} covers {:.6} of the sphere, expected {:.6} (bound {bound:.2e})",
+            (frac[c] - frac_coverage * reference[c]).abs() <= bound,
+            "sphere light: channel {c} covers {:.6} of the sphere, expected {frac_coverage:.6} \
+             (analytic {analytic:.6}; bound {bound:.2e})",
             frac[c] / reference[c],
-            analytic
         );
     }
 }
+
+/// Relative error allowed between the analytic solid-angle fraction and its pixel-weighted
+/// discretisation on the `PANO_W` × `PANO_H` panorama (measured: 8.4·10⁻⁴).
+const SOLID_ANGLE_DISCRETISATION_TOL: f64 = 2e-3;
 
 // --- (f) max_depth semantics ------------------------------------------------------------------
 

@@ -5,8 +5,8 @@
 //!   folder (```` ```json no-build ```` blocks, which name files that do not exist, are only
 //!   parsed); any other block must be one plugin and is parsed inside a scene;
 //! * every ```` ```xml ```` block of `docs/mitsuba-xml.md` imports (and builds, unless marked
-//!   `no-build`), and a ```` ```json mitsuba ```` block right after it is exactly what the
-//!   importer produces;
+//!   `no-build`; ```` ```xml no-import ```` blocks, fragments that need files, are skipped),
+//!   and a ```` ```json mitsuba ```` block right after it is exactly what the importer produces;
 //! * every plugin type of [`PluginDesc`] has a section heading in `docs/scene-format.md`, and
 //!   that section's parameter table lists exactly the keys of the schema, with the schema's
 //!   defaults and required keys.
@@ -131,6 +131,7 @@ fn check_doc_examples(doc: &str) -> usize {
                 Err("a ```json mitsuba block must follow an ```xml block".into())
             }
             "json" => check_json_block(doc, b),
+            "xml" if b.has("no-import") => continue,
             "xml" => {
                 let next = blocks
                     .get(i + 1)
@@ -428,6 +429,17 @@ fn default_matches(cell: &str, want: &Value) -> bool {
     eq(&got, want)
 }
 
+/// A schema value as it should be written in a table (single-precision numbers shortest).
+fn show(v: &Value) -> String {
+    match v {
+        Value::Number(n) if !(n.is_i64() || n.is_u64()) => {
+            format!("{}", n.as_f64().unwrap_or(f64::NAN) as f32)
+        }
+        Value::Array(a) => format!("[{}]", a.iter().map(show).collect::<Vec<_>>().join(", ")),
+        _ => v.to_string(),
+    }
+}
+
 /// The type a default value demands in the table's Type column, where the JSON shows it.
 fn type_ok(cell: &str, default: &Value) -> bool {
     match default {
@@ -508,14 +520,18 @@ fn parameter_tables_match_the_schema() {
             } else if let Some(want) = defaults.get(&r.key) {
                 if !default_matches(&r.default, want) {
                     complain(format!(
-                        "`{}` defaults to `{want}` in the schema, the table says {:?}",
-                        r.key, r.default
+                        "`{}` defaults to `{}` in the schema, the table says {:?}",
+                        r.key,
+                        show(want),
+                        r.default
                     ));
                 }
                 if !type_ok(&r.ty, want) {
                     complain(format!(
-                        "`{}` has default `{want}`, which does not fit its Type cell {:?}",
-                        r.key, r.ty
+                        "`{}` has default `{}`, which does not fit its Type cell {:?}",
+                        r.key,
+                        show(want),
+                        r.ty
                     ));
                 }
             } else if keys.contains(&r.key) && r.default != "—" {

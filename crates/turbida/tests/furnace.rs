@@ -206,7 +206,7 @@ const ROUGH_ALPHA: f64 = 0.1;
 
 /// Directional albedo E(μ) of a GGX conductor with F = 1 (Mitsuba's "none", η = 0, k = 1)
 /// and Smith's separable masking-shadowing G1(wo)·G1(wi) (as Mitsuba's `roughconductor`),
-/// at cos θo = `mu`: E = ∫ D(h) G1(wo) G1(wi) (wo·h)/μ dω_h over half-vectors whose
+/// at cos θo = `mu`: E = ∫ D(h) G1(wo) G1(wi) (wo·h)/μ `dω_h` over half-vectors whose
 /// mirrored direction wi lies above the surface. Midpoint quadrature in (ψ, φ) with
 /// θh = atan(α tan ψ), which follows GGX's heavy tail; 400 × 200 nodes agree with 800 × 200
 /// to 3·10⁻⁵.
@@ -346,7 +346,7 @@ fn rough_dielectric_sphere() {
     )));
     report(name, &s, env);
     s.assert_image_mean_at_most(name, K_SIGMA, env);
-    s.assert_pixels(name, Tail::Upper, ALPHA, 0.0, &|x, y| Some(if (x, y) == (8, 8) { env.map(|e| e * 0.8) } else { env }));
+    s.assert_pixels(name, Tail::Upper, ALPHA, 0.0, &|_, _| Some(env));
     let loss = [0, 1, 2].map(|c| 1.0 - s.image_mean[c] / env[c]);
     println!("{name}: energy loss {:.3?} %", loss.map(|l| 100.0 * l));
     for (c, l) in loss.iter().enumerate() {
@@ -403,7 +403,7 @@ fn grey_diffuse_sphere_conserves_energy() {
         );
         // The per-pixel test resolves ~5 % per pixel; their average resolves ~0.5 %.
         assert!(
-            (m[c] - 0.51 * env[c]).abs() <= K_SIGMA * se[c],
+            (m[c] - GREY_ALBEDO * env[c]).abs() <= K_SIGMA * se[c],
             "grey diffuse: covered pixels average {:.5} in channel {c}, expected ρL = {:.5}",
             m[c],
             GREY_ALBEDO * env[c]

@@ -94,12 +94,16 @@ pub fn volpath_li(
                         let betap = beta * t_maj / pdf;
                         let r_e = r_u * sigma_maj * t_maj / pdf;
                         if !r_e.is_zero() {
-                            l += betap * mp.sigma_a * mp.le / r_e.average();
+                            l += betap * mp.sigma_a.clamp_zero() * mp.le / r_e.average();
                         }
                     }
                     // Choose the event with probabilities ∝ σa, σs, σn at the hero wavelength.
-                    let p_absorb = mp.sigma_a[0] / sigma_maj[0];
-                    let p_scatter = mp.sigma_s[0] / sigma_maj[0];
+                    // Where the albedo exceeds 1 (σa < 0, Mitsuba's unbounded RGB albedo
+                    // grids) a real collision always scatters, with probability σt/σ_maj, and
+                    // the weight σs/σt > 1 carries the excess, as in Mitsuba's volpath.
+                    let sigma_sel = mp.sigma_s.zip(mp.sigma_a + mp.sigma_s, f32::min);
+                    let p_absorb = mp.sigma_a[0].max(0.0) / sigma_maj[0];
+                    let p_scatter = sigma_sel[0] / sigma_maj[0];
                     let u_mode = rng.uniform();
                     if u_mode < p_absorb {
                         terminated = true;
@@ -111,9 +115,9 @@ pub fn volpath_li(
                             return ControlFlow::Break(());
                         }
                         depth += 1;
-                        let pdf = t_maj[0] * mp.sigma_s[0];
+                        let pdf = t_maj[0] * sigma_sel[0];
                         beta *= t_maj * mp.sigma_s / pdf;
-                        r_u *= t_maj * mp.sigma_s / pdf;
+                        r_u *= t_maj * sigma_sel / pdf;
                         if beta.is_zero() || r_u.is_zero() {
                             terminated = true;
                             return ControlFlow::Break(());

@@ -83,7 +83,7 @@ impl Emission {
         match self {
             Self::None => false,
             Self::Constant(s) => s.max_value() > 0.0,
-            Self::RgbGrid { grid, scale } => *scale > 0.0 && grid.max_grid().max_value() > 0.0,
+            Self::RgbGrid { grid, scale } => *scale > 0.0 && grid.max_value() > 0.0,
             Self::Temperature {
                 grid,
                 offset,

@@ -180,10 +180,16 @@ impl VoxelGrid {
     }
 }
 
-/// A grid of RGB values, each upsampled once, at construction, to a sigmoid spectrum
-/// (Jakob & Hanika 2019) of the given [`RgbKind`]; lookups interpolate the *spectra* of the
-/// surrounding voxels at the path's wavelengths (pbrt-v4 `RGBGridMedium`). Stores 4 f32 per
-/// voxel (scale + 3 sigmoid coefficients), plus each voxel's spectral maximum for majorants.
+/// A grid of RGB values, each upsampled once, at construction, to a scaled sigmoid spectrum
+/// `scale·S(λ)` (Jakob & Hanika 2019) of the given [`RgbKind`].
+///
+/// **Reconstruction follows Mitsuba 3's spectral `gridvolume`**: a lookup interpolates the
+/// voxels' *scales* and their *unit spectra* `S_i(λ)` separately and returns the product,
+/// `(Σ wᵢ·scaleᵢ)·(Σ wᵢ·Sᵢ(λ))` — not the interpolated spectra `Σ wᵢ·scaleᵢ·Sᵢ(λ)` of pbrt-v4's
+/// `RGBGridMedium`, nor the upsampled interpolated RGB. Measured with Mitsuba 3.9.1
+/// `scalar_spectral` on `albedo.vol` (see the unit tests). Stores 4 f32 per voxel (scale + 3
+/// sigmoid coefficients), plus per-voxel grids of the scale and of `max_λ Sᵢ(λ)`, whose
+/// region maxima multiply to a majorant.
 #[derive(Clone, Debug, PartialEq)]
 pub struct RgbGrid {
     res: [usize; 3],
@@ -191,8 +197,10 @@ pub struct RgbGrid {
     /// `[scale, c0, c1, c2]` per voxel; `c0 = NaN` marks a constant spectrum of value `scale`
     /// (used if the upsampler returns `Spectrum::Constant`).
     coeffs: Vec<[f32; 4]>,
-    /// Upper bound over λ of each voxel's spectrum (`Spectrum::max_value`).
-    max: VoxelGrid,
+    /// Each voxel's scale.
+    scale: VoxelGrid,
+    /// Upper bound over λ of each voxel's unit spectrum `Sᵢ(λ)` (1 for constant voxels).
+    unit_max: VoxelGrid,
 }
 
 impl RgbGrid {
@@ -216,21 +224,35 @@ impl RgbGrid {
             ));
         }
         let mut coeffs = Vec::with_capacity(n);
-        let mut max = Vec::with_capacity(n);
+        let mut scales = Vec::with_capacity(n);
+        let mut unit_max = Vec::with_capacity(n);
         for c in rgb.chunks_exact(3) {
             let s = Spectrum::from_rgb([c[0], c[1], c[2]], kind);
-            max.push(s.max_value());
-            coeffs.push(match s {
-                Spectrum::Rgb { scale, coeffs, .. } => [scale, coeffs[0], coeffs[1], coeffs[2]],
-                other => [other.max_value(), f32::NAN, 0.0, 0.0],
-            });
+            match s {
+                Spectrum::Rgb { scale, coeffs: k, .. } => {
+                    coeffs.push([scale, k[0], k[1], k[2]]);
+                    scales.push(scale);
+                    let unit = Spectrum::Rgb {
+                        scale: 1.0,
+                        coeffs: k,
+                        illuminant: kind == RgbKind::Illuminant,
+                    };
+                    unit_max.push(unit.max_value());
+                }
+                other => {
+                    let v = other.max_value();
+                    coeffs.push([v, f32::NAN, 0.0, 0.0]);
+                    scales.push(v);
+                    unit_max.push(1.0);
+                }
+            }
         }
-        let max = VoxelGrid::new(what, res, max)?;
         Ok(Self {
             res,
             kind,
             coeffs,
-            max,
+            scale: VoxelGrid::new(what, res, scales)?,
+            unit_max: VoxelGrid::new(what, res, unit_max)?,
         })
     }
     /// Resolution (x, y, z).
@@ -238,39 +260,52 @@ impl RgbGrid {
     pub fn res(&self) -> [usize; 3] {
         self.res
     }
-    /// Per-voxel upper bounds over wavelength (for majorants).
+    /// Upper bound of any lookup inside the unit-cube box `b` (every wavelength, either
+    /// filter): (max scale over the voxels reaching `b`)·(max unit spectrum over them), which
+    /// bounds `(Σ wᵢ·scaleᵢ)·(Σ wᵢ·Sᵢ(λ))` because both factors are convex combinations.
     #[must_use]
-    pub fn max_grid(&self) -> &VoxelGrid {
-        &self.max
+    pub fn max_over(&self, b: Bounds3) -> f32 {
+        self.scale.max_over(b) * self.unit_max.max_over(b)
     }
-    /// The spectrum of voxel `i` at the path's wavelengths.
-    fn voxel_spectrum(&self, i: usize, wl: &SampledWavelengths) -> SampledSpectrum {
+    /// Upper bound of any lookup anywhere.
+    #[must_use]
+    pub fn max_value(&self) -> f32 {
+        self.scale.max_value() * self.unit_max.max_value()
+    }
+    /// The unit spectrum `Sᵢ(λ)` of voxel `i` at the path's wavelengths, and its scale.
+    fn voxel_unit(&self, i: usize, wl: &SampledWavelengths) -> (f32, SampledSpectrum) {
         let [scale, c0, c1, c2] = self.coeffs[i];
         if c0.is_nan() {
-            return SampledSpectrum::splat(scale);
+            return (scale, SampledSpectrum::splat(1.0));
         }
         let s = Spectrum::Rgb {
-            scale,
+            scale: 1.0,
             coeffs: [c0, c1, c2],
             illuminant: self.kind == RgbKind::Illuminant,
         };
-        s.sample(wl)
+        (scale, s.sample(wl))
     }
-    /// Reconstructed spectrum at unit-cube point `u`.
+    /// Reconstructed spectrum at unit-cube point `u` (Mitsuba's spectral `gridvolume`:
+    /// interpolated scale times interpolated unit spectrum).
     #[must_use]
     pub fn lookup(&self, u: Vec3, wl: &SampledWavelengths, filter: Filter) -> SampledSpectrum {
         let (idx, w) = stencil(self.res, u, filter);
-        let mut out = SampledSpectrum::ZERO;
+        let mut unit = SampledSpectrum::ZERO;
+        let mut scale = 0.0;
         for (&i, w) in idx.iter().zip(w) {
             if w != 0.0 {
-                out += w * self.voxel_spectrum(i, wl);
+                let (s, u) = self.voxel_unit(i, wl);
+                scale += w * s;
+                unit += w * u;
             }
         }
-        out
+        scale * unit
     }
     /// Heap bytes held.
     #[must_use]
     pub fn heap_bytes(&self) -> usize {
-        self.coeffs.capacity() * std::mem::size_of::<[f32; 4]>() + self.max.heap_bytes()
+        self.coeffs.capacity() * std::mem::size_of::<[f32; 4]>()
+            + self.scale.heap_bytes()
+            + self.unit_max.heap_bytes()
     }
 }

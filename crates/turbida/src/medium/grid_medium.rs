@@ -69,7 +69,8 @@ pub enum GridAlbedo {
     Constant(Spectrum),
     /// Grey albedo per voxel, values in [0, 1].
     Scalar(VoxelGrid),
-    /// RGB albedo per voxel, upsampled with `RgbKind::Albedo`.
+    /// RGB albedo per voxel, upsampled with `RgbKind::Unbounded` as Mitsuba 3 does (values
+    /// can exceed 1 at some wavelengths).
     Rgb(RgbGrid),
 }
 
@@ -82,11 +83,15 @@ impl GridAlbedo {
                 vol.res,
                 vol.data.clone(),
             )?)),
+            // Mitsuba 3's spectral `gridvolume` upsamples every non-raw 3-channel grid as an
+            // *unbounded* spectrum, albedo included: scale = 2·max(rgb), sigmoid of rgb/scale.
+            // So a voxel (1, 0, 0.404) has albedo 1.81 at 400 nm (Mitsuba 3.9.1,
+            // scalar_spectral), which we reproduce; see `GridMedium::sample_point`.
             3 => Ok(Self::Rgb(RgbGrid::from_rgb(
                 name,
                 vol.res,
                 &vol.data,
-                RgbKind::Albedo,
+                RgbKind::Unbounded,
             )?)),
             c => Err(format!(
                 "{name}: an albedo grid needs 1 or 3 channels, got {c}"
@@ -195,8 +200,12 @@ impl GridMedium {
             GridSigmaT::Density { density, .. } => {
                 MajorantGrid::from_voxels(density, desc.majorant_res)?
             }
-            // Bound every wavelength: the per-voxel spectral maxima (`Spectrum::max_value`).
-            GridSigmaT::Rgb(rgb) => MajorantGrid::from_voxels(rgb.max_grid(), desc.majorant_res)?,
+            // Bound every wavelength: max scale × max unit spectrum over each cell's voxels.
+            GridSigmaT::Rgb(rgb) => MajorantGrid::from_cell_bound(
+                desc.majorant_res,
+                Bounds3::new(Vec3::ZERO, Vec3::ONE),
+                |b| rgb.max_over(b),
+            )?,
         };
         let medium_from_render = desc.render_from_medium.inverse();
         Ok(Self {
@@ -269,7 +278,9 @@ impl GridMedium {
             GridAlbedo::Rgb(g) => g.lookup(u, wl, f),
         };
         let sigma_s = albedo * sigma_t;
-        let sigma_a = (sigma_t - sigma_s).clamp_zero();
+        // Not clamped: where an RGB albedo grid's spectrum exceeds 1 (Mitsuba's unbounded
+        // upsampling), σa < 0 keeps σt = σa + σs exact and σs = albedo·σt, as in Mitsuba.
+        let sigma_a = sigma_t - sigma_s;
         MediumProperties {
             sigma_a,
             sigma_s,

@@ -55,7 +55,8 @@ use glam::Vec3;
 /// The coefficients of a medium at one point, at the path's wavelengths.
 #[derive(Clone, Copy, Debug, PartialEq, Default)]
 pub struct MediumProperties {
-    /// Absorption coefficient σa (1/scene-unit).
+    /// Absorption coefficient σa (1/scene-unit). Negative where the albedo exceeds 1 (an
+    /// RGB albedo grid upsampled as Mitsuba does); σa + σs is always the true σt.
     pub sigma_a: SampledSpectrum,
     /// Scattering coefficient σs (1/scene-unit).
     pub sigma_s: SampledSpectrum,

@@ -279,13 +279,13 @@ impl SeedStats {
                         Tail::Upper => (d, d / s[c]),
                     };
                     if s[c] == 0.0 {
-                        if !(d_test <= exact_tol) {
+                        if d_test.is_nan() || d_test > exact_tol {
                             bad.push((f64::INFINITY, x, y, c, m[c], e[c], s[c]));
                         }
                         continue;
                     }
                     max_abs_t = max_abs_t.max(t.abs());
-                    if !(t <= t_crit) {
+                    if t.is_nan() || t > t_crit {
                         bad.push((t, x, y, c, m[c], e[c], s[c]));
                     }
                 }
@@ -442,7 +442,7 @@ fn ln_gamma(x: f64) -> f64 {
     0.5 * (2.0 * std::f64::consts::PI).ln() + (x + 0.5) * t.ln() - t + a.ln()
 }
 
-/// I_x(a, b), the regularised incomplete beta function (continued fraction, Lentz;
+/// `I_x(a, b)`, the regularised incomplete beta function (continued fraction, Lentz;
 /// Numerical Recipes §6.4).
 fn regularized_incomplete_beta(x: f64, a: f64, b: f64) -> f64 {
     if x <= 0.0 {
