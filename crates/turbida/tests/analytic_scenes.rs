@@ -56,8 +56,9 @@ fn integrator(max_depth: i32) -> String {
     format!(r#""integrator": {{"type": "path", "max_depth": {max_depth}}}"#)
 }
 
-/// Per-pixel t-test against `scale(x, y)` × `reference` (RGB); a pixel whose expected value
-/// is zero must be exactly zero. Prints the largest |t|.
+/// Per-pixel t-test against `scale(x, y)` × `reference` (RGB), skipping pixels where `scale`
+/// is `None`; a pixel-channel without spread (every sample equal, e.g. all zero) must match
+/// exactly. Prints the largest |t|.
 fn assert_scaled(
     name: &str,
     s: &SeedStats,
@@ -599,7 +600,7 @@ fn max_depth_one_shows_only_emitters() {
     });
 }
 
-/// A floor (z = 0 plane seen from above), a ceiling at height 3 (both diffuse 0.8, 10 × 10)
+/// A floor (the plane y = 0), a ceiling at height 3 (both diffuse 0.8, 10 × 10)
 /// and between them, at height 2, a small area light facing the ceiling: the floor only
 /// sees the light's dark back, so it is lit by the ceiling alone. The camera at height 1.5
 /// looks straight down at the floor.
@@ -647,7 +648,6 @@ fn max_depth_two_is_direct_lighting_only() {
 }
 
 #[test]
-#[ignore = "renderer bug: max_depth 0 renders like max_depth 1 (Mitsuba renders black)"]
 fn max_depth_zero_renders_nothing() {
     // Mitsuba 3 `path`: max_depth 0 returns zero radiance, even for emitters seen directly
     // (`if (m_max_depth == 0) return 0`), and the schema documents Mitsuba's convention

@@ -82,7 +82,8 @@ fn stats(shapes: &str) -> SeedStats {
 /// Print what a test measured (visible with `--nocapture`).
 fn report(name: &str, s: &SeedStats, env: [f64; 3]) {
     println!(
-        "{name}: image mean {:.5?} (env {:.5?}), image σ {}, per-pixel σ mean {:.2e} max {:.2e}, K {K}, spp {SPP}",
+        "{name}: image mean {:.5?} (env {:.5?}), its standard error {}, per-pixel standard \
+         error mean {:.2e} max {:.2e}, K {K}, spp {SPP}",
         s.image_mean,
         env,
         common::sci(s.image_se),
@@ -144,13 +145,21 @@ fn smooth_mirror_sphere_is_exact() {
     let mut worst = 0.0f32;
     for (a, b) in with.data.iter().zip(&without.data) {
         for c in 0..3 {
-            worst = worst.max((a[c] - b[c]).abs() / b[c]);
+            worst = worst.max((a[c] - b[c]).abs() / b[c].abs());
         }
     }
     println!("mirror vs empty furnace at the same seed: max relative difference {worst:.2e}");
     assert!(
         worst <= MIRROR_EXACT_TOL,
         "mirror furnace differs from the empty one by {worst:.3e} (relative)"
+    );
+    // "none" is η = 0, k = 1: giving those explicitly renders the same image, bit for bit.
+    let explicit = sphere(r#"{"type": "conductor", "eta": 0.0, "k": 1.0}"#);
+    let explicit = common::render_with(&load(&furnace_scene(&explicit)), SPP, SEED, 1).image;
+    let named = common::render_with(&load(&furnace_scene(&mirror)), SPP, SEED, 1).image;
+    assert!(
+        explicit.data == named.data,
+        "conductor η = 0, k = 1 differs from \"none\""
     );
 }
 
@@ -252,7 +261,7 @@ const ALBEDO_TABLE: usize = 128;
 #[test]
 fn rough_conductor_mirror_sphere_matches_directional_albedo() {
     // A single-scattering microfacet model loses the light that would leave after several
-    // bounces between microfacets; for GGX that includes ~1.3 % even at normal incidence
+    // bounces between microfacets; for GGX that includes ~1.2 % even at normal incidence
     // (its heavy tail mirrors part of the light below the horizon). The sphere is convex,
     // so a camera path scatters once and escapes: each pixel reads the environment times
     // E(μ) averaged over the pixel, μ the cosine between the view ray and the normal.
@@ -310,7 +319,7 @@ fn rough_conductor_mirror_sphere_matches_directional_albedo() {
         albedo(0.1),
         image_expected,
         100.0 * (1.0 - image_expected),
-        s.image_mean.map(|m| m / env[0]),
+        [0, 1, 2].map(|c| s.image_mean[c] / env[c]),
     );
     s.assert_image_mean(
         "roughconductor = E(μ)",
@@ -328,10 +337,10 @@ fn rough_conductor_mirror_sphere_matches_directional_albedo() {
 
 /// Largest accepted energy loss of the rough dielectric at `ROUGH_ALPHA`, as a fraction of
 /// the environment, for the image average. Measured at K = 16, spp = 64, seed 1: 2.78 % …
-/// 2.93 % over R, G, B (the sphere covers 45 % of the image, so ~6.4 % of the light that
-/// meets it: at least two interfaces, each losing like the rough conductor above, ~3 %
-/// averaged over the disk). The bound leaves room for changes to the sampling, not for a
-/// lost lobe.
+/// 2.93 % over R, G, B. The sphere covers 45 % of the image, so that is ~6.4 % of the light
+/// that meets it: light crosses at least two rough interfaces, and the rough mirror above
+/// loses ~3 % averaged over the disk at one. The bound leaves room for changes to the
+/// sampling, not for a lost lobe.
 const ROUGH_DIELECTRIC_MAX_LOSS: f64 = 0.04;
 
 #[test]
@@ -389,8 +398,8 @@ fn grey_diffuse_sphere_conserves_energy() {
             None
         }
     });
-    // And the covered pixels are clearly below 1 (the test above could pass on a
-    // renderer that ignored the albedo only if ρL were within noise of L).
+    // Averaged, the covered pixels are clearly darker than L and equal ρL to ~0.5 % (the
+    // per-pixel test above resolves only ~5 % per pixel).
     let (m, se, n) = s.region_mean(on);
     println!(
         "grey diffuse: {n} covered pixels average {m:.5?} ± {}",
@@ -401,7 +410,6 @@ fn grey_diffuse_sphere_conserves_energy() {
             m[c] + K_SIGMA * se[c] < env[c],
             "covered pixels are not darker than the environment"
         );
-        // The per-pixel test resolves ~5 % per pixel; their average resolves ~0.5 %.
         assert!(
             (m[c] - GREY_ALBEDO * env[c]).abs() <= K_SIGMA * se[c],
             "grey diffuse: covered pixels average {:.5} in channel {c}, expected ρL = {:.5}",

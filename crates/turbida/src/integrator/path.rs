@@ -18,6 +18,10 @@ pub fn path_li(
     wl: &SampledWavelengths,
     sampler: &mut Sampler,
 ) -> SampledSpectrum {
+    // Mitsuba: max_depth 0 renders nothing, not even emitters seen directly.
+    if scene.integrator.max_depth == 0 {
+        return SampledSpectrum::ZERO;
+    }
     let settings = &scene.integrator;
     let mut l = SampledSpectrum::ZERO;
     let mut beta = SampledSpectrum::ONE;

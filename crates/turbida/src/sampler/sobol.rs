@@ -40,7 +40,9 @@ impl SobolSampler {
     pub fn get_1d(&mut self) -> f32 {
         let d = self.dim;
         self.dim += 1;
-        if d < sobol_burley::NUM_DIMENSIONS {
+        // `sobol_burley` holds 2¹⁶ points per dimension; beyond them (or its dimensions) the
+        // sampler continues with independent numbers rather than failing.
+        if d < sobol_burley::NUM_DIMENSIONS && self.index < (1 << 16) {
             // Re-seeding per dimension decorrelates dimensions (Burley 2020 §4).
             sobol_burley::sample(self.index, d, self.pixel_seed ^ d.wrapping_mul(0x9e37_79b9))
                 .min(1.0 - f32::EPSILON / 2.0)

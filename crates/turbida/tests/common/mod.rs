@@ -5,12 +5,18 @@
 //! How the statistics work (STYLE.md, "Numerical testability", items 7, 8 and 10): a test
 //! renders the same scene with `K` independent seeds at `spp` samples per pixel. For every
 //! pixel and channel the `K` renders give a mean and a sample standard deviation `s`, so the
-//! standard error of the mean is `s/√K` and `(mean − expected)/(s/√K)` follows Student's t
-//! with `K − 1` degrees of freedom. One pixel-channel is accepted when |t| is below the
-//! two-sided critical value for a per-test level `α₁ = 1 − (1 − α)^(1/N)` (Šidák over the
-//! `N` pixel-channels), so that the whole image fails with probability `α` when the
-//! renderer is right. The image average gets the same treatment with `N = 3` (one test per
-//! channel) and a fixed `k·σ` bound.
+//! standard error of the mean is `s/√K`, and `(mean − expected)/(s/√K)` follows Student's t
+//! with `K − 1` degrees of freedom (to the extent that one render's pixel, a mean of `spp`
+//! samples, is normal). A pixel-channel passes when |t| is below the two-sided critical
+//! value at the per-test level `α₁ = 1 − (1 − α)^(1/N)` (Šidák over the `N` pixel-channels
+//! tested), so that a correct renderer fails an image with probability `α`; the one-sided
+//! variant ([`Tail::Upper`]) checks "never above" bounds. Image averages (one per channel,
+//! their standard error taken from the spread of the `K` image averages) and region
+//! averages (standard error from the per-pixel ones: pixels are seeded independently) are
+//! compared within a fixed number of standard errors, stated by each test.
+//!
+//! On a failed pixel test, the mean, standard-error and t images are written as EXR under
+//! `target/tmp/scene_tests/` (`CARGO_TARGET_TMPDIR`) and the message names them.
 //!
 //! Each test module uses only some of these helpers.
 #![allow(dead_code)]
@@ -213,7 +219,17 @@ impl SeedStats {
     pub fn dump(&self, name: &str, expected: &dyn Fn(usize, usize) -> Option<[f64; 3]>) -> String {
         let dir = PathBuf::from(env!("CARGO_TARGET_TMPDIR")).join("scene_tests");
         let _ = std::fs::create_dir_all(&dir);
-        let prefix = dir.join(name);
+        let file: String = name
+            .chars()
+            .map(|c| {
+                if c.is_ascii_alphanumeric() || c == '-' {
+                    c
+                } else {
+                    '_'
+                }
+            })
+            .collect();
+        let prefix = dir.join(file);
         let mut mean = Image::new(self.width, self.height);
         let mut se = Image::new(self.width, self.height);
         let mut t = Image::new(self.width, self.height);
@@ -322,16 +338,15 @@ impl SeedStats {
     /// Check the image average against `expected` per channel within `k_sigma` standard
     /// errors (estimated from the spread of the `K` image averages).
     pub fn assert_image_mean(&self, name: &str, k_sigma: f64, expected: [f64; 3]) {
-        for c in 0..3 {
-            let d = self.image_mean[c] - expected[c];
+        for (c, e) in expected.iter().enumerate() {
+            let (m, se) = (self.image_mean[c], self.image_se[c]);
+            let d = m - e;
             assert!(
-                d.abs() <= k_sigma * self.image_se[c],
-                "{name}: image mean, channel {c}: {:.6} vs expected {:.6}: |Δ| = {:.3e} > \
+                d.abs() <= k_sigma * se,
+                "{name}: image mean, channel {c}: {m:.6} vs expected {e:.6}: |Δ| = {:.3e} > \
                  {k_sigma}σ = {:.3e} (K = {}, spp = {})",
-                self.image_mean[c],
-                expected[c],
                 d.abs(),
-                k_sigma * self.image_se[c],
+                k_sigma * se,
                 self.k,
                 self.spp
             );
@@ -341,16 +356,14 @@ impl SeedStats {
     /// Check that the image average does not exceed `bound` by more than `k_sigma`
     /// standard errors, per channel (one-sided).
     pub fn assert_image_mean_at_most(&self, name: &str, k_sigma: f64, bound: [f64; 3]) {
-        for c in 0..3 {
-            let d = self.image_mean[c] - bound[c];
+        for (c, b) in bound.iter().enumerate() {
+            let (m, se) = (self.image_mean[c], self.image_se[c]);
+            let d = m - b;
             assert!(
-                d <= k_sigma * self.image_se[c],
-                "{name}: image mean, channel {c}: {:.6} exceeds the bound {:.6} by {:.3e} > \
+                d <= k_sigma * se,
+                "{name}: image mean, channel {c}: {m:.6} exceeds the bound {b:.6} by {d:.3e} > \
                  {k_sigma}σ = {:.3e} (K = {}, spp = {})",
-                self.image_mean[c],
-                bound[c],
-                d,
-                k_sigma * self.image_se[c],
+                k_sigma * se,
                 self.k,
                 self.spp
             );
@@ -408,7 +421,7 @@ pub fn student_t_critical(alpha: f64, dof: f64) -> f64 {
     hi
 }
 
-/// P(|T| > t) for Student's t with `dof` degrees of freedom: I_{ν/(ν+t²)}(ν/2, 1/2).
+/// P(|T| > t) for Student's t with `dof` degrees of freedom: `I_{ν/(ν+t²)}(ν/2, 1/2)`.
 #[must_use]
 pub fn student_t_two_sided_p(t: f64, dof: f64) -> f64 {
     let x = dof / (dof + t * t);
@@ -557,11 +570,9 @@ pub fn perspective(
 ) -> String {
     format!(
         r#""sensor": {{"type": "perspective", "fov": {fov}, "fov_axis": "x",
-            "to_world": [{{"lookat": {{"origin": {o:?}, "target": {t:?}, "up": [0, 1, 0]}}}}],
+            "to_world": [{{"lookat": {{"origin": {origin:?}, "target": {target:?}, "up": [0, 1, 0]}}}}],
             "film": {{"type": "hdrfilm", "width": {w}, "height": {h}, "rfilter": {{"type": "box"}}}},
-            "sampler": {{"type": "{sampler}", "sample_count": 16}}}}"#,
-        o = origin,
-        t = target
+            "sampler": {{"type": "{sampler}", "sample_count": 16}}}}"#
     )
 }
 
