@@ -165,3 +165,36 @@ fn beer_lambert_through_an_absorbing_slab() {
         }
     }
 }
+
+#[test]
+fn white_furnace_with_the_camera_inside_the_medium() {
+    // The sensor's `medium` names the medium it sits in; the path starts inside it.
+    let json = r#"{"type": "scene",
+        "integrator": {"type": "volpath", "max_depth": -1, "rr_depth": 1000},
+        "m": {"type": "homogeneous", "sigma_t": 1.5, "albedo": 1.0, "phase": {"type": "hg", "g": 0.4}},
+        "sensor": {"type": "perspective", "fov": 60, "medium": {"type": "ref", "id": "m"},
+            "to_world": [{"lookat": {"origin": [0, 0, 0.5], "target": [0, 0, -1]}}],
+            "film": {"type": "hdrfilm", "width": 12, "height": 12, "rfilter": {"type": "box"}}},
+        "env": {"type": "constant", "radiance": [1, 1, 1]},
+        "ball": {"type": "sphere", "radius": 2.0, "bsdf": {"type": "null"}, "interior": {"type": "ref", "id": "m"}}
+    }"#;
+    check_furnace("camera inside", json);
+}
+
+#[test]
+fn nested_media_white_furnace() {
+    // A sphere of one medium inside a sphere of another (each boundary names both sides).
+    let json = r#"{"type": "scene",
+        "integrator": {"type": "volpath", "max_depth": -1, "rr_depth": 1000},
+        "sensor": {"type": "perspective", "fov": 30,
+            "to_world": [{"lookat": {"origin": [0, 0, 5], "target": [0, 0, 0]}}],
+            "film": {"type": "hdrfilm", "width": 12, "height": 12, "rfilter": {"type": "box"}}},
+        "env": {"type": "constant", "radiance": [1, 1, 1]},
+        "outer_m": {"type": "homogeneous", "sigma_t": 1.0, "albedo": 1.0},
+        "inner_m": {"type": "homogeneous", "sigma_t": [4, 2, 1], "albedo": 1.0, "phase": {"type": "hg", "g": 0.7}},
+        "outer": {"type": "sphere", "radius": 1.3, "bsdf": {"type": "null"}, "interior": {"type": "ref", "id": "outer_m"}},
+        "inner": {"type": "sphere", "radius": 0.6, "bsdf": {"type": "null"},
+                  "interior": {"type": "ref", "id": "inner_m"}, "exterior": {"type": "ref", "id": "outer_m"}}
+    }"#;
+    check_furnace("nested media", json);
+}
