@@ -363,6 +363,11 @@ pub struct ProceduralDesc {
     /// Resolution of the majorant grid.
     #[serde(default = "d_majorant_res")]
     pub majorant_res: [u32; 3],
+    /// Sample the density once into a voxel grid of this resolution over `bounds` and render
+    /// the grid (trilinear): much faster for expensive noise, with tight majorants; the
+    /// result is the procedural field filtered at the voxel size. Absent: evaluate exactly.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub bake_resolution: Option<[u32; 3]>,
     /// Phase function (default isotropic).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub phase: Option<Box<PluginDesc>>,

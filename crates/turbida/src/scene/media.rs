@@ -383,6 +383,9 @@ fn procedural(
             format!("expected 1..=256 per axis, got {:?}", d.majorant_res),
         ));
     }
+    if let Some(b) = d.bake_resolution {
+        return bake(cx, el, d, &density, b, bounds, to_world, res);
+    }
     let mut m = ProceduralMedium::new(density, sigma_a, sigma_s, d.scale, bounds, to_world, res)
         .map_err(|m| cx.error(el, m))?;
     if let Some(le) = &d.radiance {
@@ -394,6 +397,71 @@ fn procedural(
     }
     Ok(MediumInstance {
         medium: Medium::Procedural(m),
+        phase: phase(cx, el, d.phase.as_deref())?,
+    })
+}
+
+/// Largest accepted voxel count of a baked procedural medium.
+const MAX_BAKE_VOXELS: u64 = 1 << 27;
+
+/// Sample a procedural density at voxel centres over `bounds` into a grid medium.
+#[allow(clippy::too_many_arguments)]
+fn bake(
+    cx: &dyn BuildContext,
+    el: &str,
+    d: &super::desc::ProceduralDesc,
+    density: &crate::medium::Density,
+    bake_res: [u32; 3],
+    bounds: Bounds3,
+    to_world: crate::math::Transform,
+    majorant_res: [usize; 3],
+) -> R<MediumInstance> {
+    use rayon::prelude::*;
+    let voxels: u64 = bake_res.iter().map(|&r| u64::from(r)).product();
+    if bake_res.iter().any(|&r| r == 0) || voxels > MAX_BAKE_VOXELS {
+        return Err(cx.error(
+            &format!("{el}.bake_resolution"),
+            format!("expected 1.. voxels per axis and at most {MAX_BAKE_VOXELS} in all, got {bake_res:?}"),
+        ));
+    }
+    let res = bake_res.map(|r| r as usize);
+    let ext = bounds.diagonal();
+    let data: Vec<f32> = (0..res[2])
+        .into_par_iter()
+        .flat_map_iter(|z| {
+            (0..res[1]).flat_map(move |y| {
+                (0..res[0]).map(move |x| {
+                    let u = (Vec3::new(x as f32, y as f32, z as f32) + 0.5)
+                        / Vec3::new(res[0] as f32, res[1] as f32, res[2] as f32);
+                    density.eval(bounds.min + u * ext)
+                })
+            })
+        })
+        .collect();
+    let grid = VoxelGrid::new("baked density", res, data).map_err(|m| cx.error(el, m))?;
+    let sigma_t = spectrum(&d.sigma_t, RgbKind::Unbounded)
+        .map_err(|m| cx.error(&format!("{el}.sigma_t"), m))?;
+    let albedo =
+        spectrum(&d.albedo, RgbKind::Albedo).map_err(|m| cx.error(&format!("{el}.albedo"), m))?;
+    let mut gd = GridMediumDesc::new(
+        GridSigmaT::Density {
+            density: grid,
+            sigma_t,
+        },
+        GridAlbedo::Constant(albedo),
+    );
+    gd.scale = d.scale;
+    gd.render_from_medium = to_world;
+    gd.bounds = bounds;
+    gd.majorant_res = majorant_res;
+    if let Some(le) = &d.radiance {
+        let le = spectrum(le, RgbKind::Illuminant)
+            .map_err(|m| cx.error(&format!("{el}.radiance"), m))?;
+        gd.emission = Emission::constant(le).map_err(|m| cx.error(&format!("{el}.radiance"), m))?;
+    }
+    let m = GridMedium::new(gd).map_err(|m| cx.error(el, m))?;
+    Ok(MediumInstance {
+        medium: Medium::Grid(m),
         phase: phase(cx, el, d.phase.as_deref())?,
     })
 }
