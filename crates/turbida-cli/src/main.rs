@@ -71,6 +71,9 @@ fn parse_defines(defs: &[String]) -> anyhow::Result<Vec<(String, String)>> {
         .collect()
 }
 
+/// More worker threads than this is a mistake, not a machine.
+const MAX_THREADS: usize = 1024;
+
 /// Refuse an output path we cannot write *before* spending minutes rendering.
 fn check_output_path(p: &Path) -> anyhow::Result<()> {
     let ext = p
@@ -120,6 +123,12 @@ fn render(args: &RenderArgs) -> anyhow::Result<()> {
     }
     if args.threads == Some(0) {
         bail!("--threads expects at least 1");
+    }
+    if args.threads.is_some_and(|t| t > MAX_THREADS) {
+        bail!("--threads expects at most {MAX_THREADS}");
+    }
+    if args.spp == Some(0) {
+        bail!("--spp expects at least 1 sample per pixel");
     }
     let opts = RenderOptions {
         spp: args.spp,

@@ -48,6 +48,10 @@ pub fn volpath_li(
     wl: &SampledWavelengths,
     sampler: &mut Sampler,
 ) -> SampledSpectrum {
+    // Mitsuba: max_depth 0 renders nothing, not even emitters seen directly.
+    if scene.integrator.max_depth == 0 {
+        return SampledSpectrum::ZERO;
+    }
     let settings = &scene.integrator;
     let max_depth = settings.max_depth;
     let mut l = SampledSpectrum::ZERO;

@@ -229,7 +229,9 @@ impl RgbGrid {
         for c in rgb.chunks_exact(3) {
             let s = Spectrum::from_rgb([c[0], c[1], c[2]], kind);
             match s {
-                Spectrum::Rgb { scale, coeffs: k, .. } => {
+                Spectrum::Rgb {
+                    scale, coeffs: k, ..
+                } => {
                     coeffs.push([scale, k[0], k[1], k[2]]);
                     scales.push(scale);
                     let unit = Spectrum::Rgb {

@@ -509,3 +509,68 @@ fn memory_of_a_256_cubed_grid_medium() {
     assert_eq!(majorant_bytes, 16 * 16 * 16 * 4);
     assert_eq!(m.heap_bytes(), grid_bytes + majorant_bytes);
 }
+
+/// Mitsuba 3.9.1 `scalar_spectral` `gridvolume` on `albedo.vol` (3 channels, raw = false):
+/// voxel (x 5, y 7, z 3) = RGB (1, 0, 0.40399) evaluates to 1.8136 at 400 nm (unbounded
+/// upsampling, scale 2·max), its +x neighbour (0.47539, 0, 0) to 0.0066021, and the point 0.3
+/// of a voxel towards that neighbour to 1.07323 — the interpolated scale times the
+/// interpolated unit spectrum, (0.7·2 + 0.3·0.95077)·(0.7·0.90680 + 0.3·0.0069438). Our
+/// table is fitted independently, hence the tolerance.
+#[test]
+fn rgb_grid_interpolates_like_mitsuba_gridvolume() {
+    let rgb = [1.0, 0.0, 0.403_985_5, 0.475_387_1, 0.0, 0.0];
+    let g = RgbGrid::from_rgb("albedo", [2, 1, 1], &rgb, RgbKind::Unbounded).unwrap();
+    let wl = SampledWavelengths::fixed([400.0, 450.0, 500.0, 550.0]);
+    let at = |t: f32| g.lookup(Vec3::new((0.5 + t) / 2.0, 0.5, 0.5), &wl, Filter::Trilinear)[0];
+    let close = |got: f32, want: f32, tol: f32| {
+        assert!(
+            (got / want - 1.0).abs() < tol,
+            "got {got}, Mitsuba 3.9.1 gives {want}"
+        );
+    };
+    close(at(0.0), 1.813_596, 0.03);
+    close(at(0.3), 1.073_226, 0.03);
+    close(at(0.5), 0.674_061, 0.03);
+    // Interpolating the spectra instead would give 1.2715 at t = 0.3 (pbrt-v4), and upsampling
+    // the interpolated RGB 1.4913: both far outside the tolerance.
+    // The majorant bound holds everywhere, at every wavelength.
+    let m = g.max_over(Bounds3::new(Vec3::ZERO, Vec3::ONE));
+    let mut rng = Pcg32::new(7, 1);
+    for _ in 0..2000 {
+        let u = Vec3::new(rng.uniform(), rng.uniform(), rng.uniform());
+        let wl = SampledWavelengths::sample_visible(rng.uniform());
+        let v = g.lookup(u, &wl, Filter::Trilinear);
+        assert!(
+            v.max_component() <= m * (1.0 + 1e-5),
+            "{v:?} > majorant {m}"
+        );
+    }
+}
+
+/// Mitsuba's spectral `gridvolume` upsamples a 3-channel *albedo* grid as unbounded too, so a
+/// voxel (1, 0, 0.404) has albedo 1.81 at 400 nm; σt must stay σa + σs (σa < 0 there).
+#[test]
+fn rgb_albedo_grid_is_unbounded_and_keeps_sigma_t() {
+    let vol = VolData {
+        res: [1, 1, 1],
+        channels: 3,
+        bbox: Bounds3::new(Vec3::ZERO, Vec3::ONE),
+        data: vec![1.0, 0.0, 0.403_985_5],
+    };
+    let albedo = GridAlbedo::from_vol(&vol, "albedo").unwrap();
+    let sigma_t = GridSigmaT::Density {
+        density: VoxelGrid::new("d", [1, 1, 1], vec![2.0]).unwrap(),
+        sigma_t: Spectrum::Constant(1.0),
+    };
+    let m = GridMedium::new(GridMediumDesc::new(sigma_t, albedo)).unwrap();
+    let wl = SampledWavelengths::fixed([400.0, 450.0, 500.0, 550.0]);
+    let mp = m.sample_point(Vec3::splat(0.5), &wl);
+    let a = mp.sigma_s[0] / 2.0;
+    assert!(
+        (a / 1.813_596 - 1.0).abs() < 0.03,
+        "albedo at 400 nm {a}, Mitsuba 1.8136"
+    );
+    for k in 0..4 {
+        assert!((mp.sigma_t()[k] - 2.0).abs() < 1e-5, "{:?}", mp.sigma_t());
+    }
+}

@@ -81,10 +81,12 @@ fn transform_op(op: &TransformOp) -> Result<Transform, String> {
 /// references are not accepted here (see the texture conversion in `build`).
 pub fn spectrum(v: &SpectrumValue, kind: RgbKind) -> Result<Spectrum, String> {
     let check = |x: f32| {
-        if x.is_finite() && x >= 0.0 {
-            Ok(x)
-        } else {
+        if !(x.is_finite() && x >= 0.0) {
             Err(format!("expected a finite non-negative number, got {x}"))
+        } else if kind == RgbKind::Albedo && x > 1.0 {
+            Err(format!("a reflectance/albedo must lie in [0, 1], got {x}"))
+        } else {
+            Ok(x)
         }
     };
     match v {

@@ -91,7 +91,7 @@ pub(super) fn medium(cx: &dyn BuildContext, el: &str, p: &PluginDesc) -> R<Mediu
     match p {
         PluginDesc::Homogeneous(d) => {
             check_scale(cx, el, d.scale)?;
-            let sigma_t = spectrum(&d.sigma_t, RgbKind::Unbounded)
+            let sigma_t = spectrum(&d.sigma_t, RgbKind::Extinction)
                 .map_err(|m| cx.error(&format!("{el}.sigma_t"), m))?;
             let albedo = spectrum(&d.albedo, RgbKind::Albedo)
                 .map_err(|m| cx.error(&format!("{el}.albedo"), m))?;
@@ -112,7 +112,12 @@ pub(super) fn medium(cx: &dyn BuildContext, el: &str, p: &PluginDesc) -> R<Mediu
         PluginDesc::Heterogeneous(d) => {
             check_scale(cx, el, d.scale)?;
             let ph = phase(cx, el, d.phase.as_deref())?;
-            let sigma_t = volume(cx, &format!("{el}.sigma_t"), &d.sigma_t, RgbKind::Unbounded)?;
+            let sigma_t = volume(
+                cx,
+                &format!("{el}.sigma_t"),
+                &d.sigma_t,
+                RgbKind::Extinction,
+            )?;
             let albedo = volume(cx, &format!("{el}.albedo"), &d.albedo, RgbKind::Albedo)?;
             let radiance = match &d.radiance {
                 None => None,

@@ -171,6 +171,27 @@ fn parse_plugin(v: serde_json::Value, file: Option<&Path>, key: &str) -> Result<
 /// "did you mean" with the closest candidate. Same for unknown variants (plugin types).
 #[must_use]
 pub fn improve_serde_message(msg: &str) -> String {
+    // Untagged enums say only "data did not match any variant": say what is accepted.
+    if msg.contains("untagged enum SpectrumValue") {
+        return "expected a number, an [r, g, b] triple, or an object with a \"type\" (rgb, spectrum, \
+                blackbody, checkerboard, bitmap, ref, gridvolume, constvolume) with valid keys"
+            .into();
+    }
+    if msg.contains("untagged enum TransformDesc") {
+        return "expected a row-major 4x4 matrix (16 numbers) or a list of steps such as \
+                {\"translate\": [x, y, z]}, {\"scale\": s or [x, y, z]}, \
+                {\"rotate\": {\"axis\": [x, y, z], \"angle\": degrees}}, \
+                {\"lookat\": {\"origin\": [..], \"target\": [..], \"up\": [..]}}, {\"matrix\": [16 numbers]}"
+            .into();
+    }
+    if msg.contains("untagged enum IorValue") {
+        return "expected an index of refraction: a number or a material name such as \"bk7\" or \"water\"".into();
+    }
+    if msg.contains("untagged enum") {
+        return format!(
+            "{msg}: the value has the wrong shape for this key (see docs/scene-format.md)"
+        );
+    }
     let (what, rest) = if let Some(r) = msg.strip_prefix("unknown field `") {
         ("key", r)
     } else if let Some(r) = msg.strip_prefix("unknown variant `") {

@@ -34,6 +34,12 @@ pub enum RgbKind {
     Unbounded,
     /// An emitter's radiance: unbounded, multiplied by the normalised D65 illuminant.
     Illuminant,
+    /// A Mitsuba 3 medium's constant RGB `sigma_t` (`homogeneous`, or a `constvolume` inside
+    /// `heterogeneous`): Mitsuba upsamples it as a *bounded reflectance* (`srgb`, scale 1,
+    /// the sigmoid fit of the RGB itself), and rejects channels above 1. Here: as
+    /// [`RgbKind::Albedo`] when every channel is ≤ 1, as [`RgbKind::Unbounded`] beyond (an
+    /// extension). Only 3-channel *grids* use Mitsuba's unbounded 2·max scaling.
+    Extinction,
 }
 
 /// A spectral distribution over wavelength (nm).
@@ -79,13 +85,18 @@ impl Spectrum {
     pub fn from_rgb(rgb: [f32; 3], kind: RgbKind) -> Self {
         let rgb = rgb.map(|v| if v > 0.0 { v } else { 0.0 });
         let table = RgbToSpectrumTable::srgb();
+        let kind = match kind {
+            RgbKind::Extinction if rgb.iter().all(|&v| v <= 1.0) => RgbKind::Albedo,
+            RgbKind::Extinction => RgbKind::Unbounded,
+            k => k,
+        };
         match kind {
             RgbKind::Albedo => Self::Rgb {
                 scale: 1.0,
                 coeffs: table.lookup(rgb.map(|v| v.min(1.0))),
                 illuminant: false,
             },
-            RgbKind::Unbounded | RgbKind::Illuminant => {
+            RgbKind::Unbounded | RgbKind::Illuminant | RgbKind::Extinction => {
                 // Fit rgb/(2m), whose largest channel is ½, the table's best-conditioned
                 // brightness, and scale back by 2m (pbrt-v4 `RGBUnboundedSpectrum`).
                 let m = rgb[0].max(rgb[1]).max(rgb[2]);

@@ -351,3 +351,28 @@ fn committed_table_is_what_our_fitter_produces() {
         }
     }
 }
+
+/// Mitsuba 3.9.1 `scalar_spectral`: a `homogeneous` medium's `<rgb name="sigma_t" value="0.102,
+/// 0.993, 0.103"/>` (test_homo_roughdielectric_spot) is a *bounded* srgb spectrum (Mitsuba
+/// rejects channels above 1 there): σt(400) = 0.0041403, σt(500) = 0.86798, σt(550) = 0.93238,
+/// σt(650) = 0.011669. The unbounded 2·max fit gives 0.0216 / 0.690 / 1.037 / 0.054 — that
+/// difference made the scene's G channel 6.4 % too bright.
+#[test]
+fn extinction_rgb_is_bounded_like_mitsuba_homogeneous() {
+    let s = Spectrum::from_rgb([0.102, 0.993, 0.103], RgbKind::Extinction);
+    for (wl, want) in [
+        (400.0, 0.004_140_3),
+        (500.0, 0.867_98),
+        (550.0, 0.932_38),
+        (650.0, 0.011_669),
+    ] {
+        let got = s.eval(wl);
+        assert!(
+            (got / want - 1.0).abs() < 0.03,
+            "σt({wl}) = {got}, Mitsuba 3.9.1 gives {want}"
+        );
+    }
+    // Above 1 it falls back to the unbounded fit (Mitsuba would refuse the value).
+    let u = Spectrum::from_rgb([10.0, 2.0, 10.0], RgbKind::Extinction);
+    assert_eq!(u, Spectrum::from_rgb([10.0, 2.0, 10.0], RgbKind::Unbounded));
+}
