@@ -67,9 +67,8 @@ def test_matches_mitsuba(name):
         f.write("\t".join(map(str, [name, SPP, SEED, *np.round(ratio, 5), rmse, rmse_bound, zt.n_fail, zt.n_allowed])) + "\n")
 
     # The criterion: per-pixel Z-test, OR mean within 1% per channel plus the RMSE
-    # bound. The Z-test is the stricter one: where a pixel has almost no variance (an
-    # environment map seen directly) it also flags sub-percent differences between our
-    # RGB->spectrum table and Mitsuba's, which the mean/RMSE criterion tolerates.
+    # bound. The Z-test is the stricter one (all four scenes pass it; it caught the envmap's
+    # texel interpolation, which must blend scales and unit spectra separately as Mitsuba does).
     failures = []
     if nonfinite:
         failures.append(f"{nonfinite} non-finite pixel values")

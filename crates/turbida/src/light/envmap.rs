@@ -152,15 +152,39 @@ impl EnvMap {
         ]
     }
 
-    /// Radiance at map coordinates `uv`: the bilinear blend of the texels' spectra.
+    /// Radiance at map coordinates `uv`. Each texel is `scale·unit(λ)` (Jakob–Hanika with the
+    /// brightness factored out); the bilinear blend interpolates the scales and the unit
+    /// spectra separately and multiplies them, as Mitsuba 3's spectral textures do (measured
+    /// on its `gridvolume`; on edges between bright and dark texels this differs visibly from
+    /// blending the spectra themselves).
     fn eval_uv(&self, uv: Vec2, wl: &SampledWavelengths) -> SampledSpectrum {
-        let mut l = SampledSpectrum::ZERO;
+        let mut unit = SampledSpectrum::ZERO;
+        let mut s = 0.0;
         for (i, w) in self.lookup_weights(uv) {
             if w > 0.0 {
-                l += self.texels[i].sample(wl) * w;
+                match &self.texels[i] {
+                    Spectrum::Rgb {
+                        scale,
+                        coeffs,
+                        illuminant,
+                    } => {
+                        s += w * scale;
+                        unit += Spectrum::Rgb {
+                            scale: 1.0,
+                            coeffs: *coeffs,
+                            illuminant: *illuminant,
+                        }
+                        .sample(wl)
+                            * w;
+                    }
+                    other => {
+                        s += w;
+                        unit += other.sample(wl) * w;
+                    }
+                }
             }
         }
-        l * self.scale
+        unit * s * self.scale
     }
 
     /// Local map direction of the render-space direction `w`.
