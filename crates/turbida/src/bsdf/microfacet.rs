@@ -1,10 +1,19 @@
 //! Microfacet distributions as Mitsuba 3 defines them (`render/microfacet.h`): Beckmann and
 //! GGX (Trowbridge–Reitz), anisotropic, with Smith's separable shadowing-masking.
 //!
-//! Sampling: GGX uses visible normals (Heitz 2018, "Sampling the GGX Distribution of Visible
-//! Normals") when `sample_visible`; Beckmann, and GGX without `sample_visible`, sample
-//! D(m)·cos θm (Walter et al. 2007, eqs. 28, 35). Every pdf returned is the exact density of
-//! its sampler, so the estimator is unbiased whichever is used.
+//! Sampling: with `sample_visible` (the default, as Mitsuba) both families sample the
+//! distribution of visible normals D_wi(m) = G1(wi, m)·max(0, wi·m)·D(m)/cos θi (Heitz &
+//! d'Eon 2014, "Importance Sampling Microfacet-Based BSDFs using the Distribution of Visible
+//! Normals"): GGX by Heitz 2018 ("Sampling the GGX Distribution of Visible Normals"), Beckmann
+//! by sampling the slopes of the stretched α = 1 configuration (Heitz & d'Eon 2014 §4; the
+//! slope marginal inverted in erf space as in Jakob 2014, "An Improved Visible Normal Sampling
+//! Routine for the Beckmann Distribution"). Without `sample_visible` both sample D(m)·cos θm
+//! (Walter et al. 2007, eqs. 28, 35). Every pdf returned is the exact density of its sampler,
+//! so the estimator is unbiased whichever is used: the Beckmann visible-normal pdf therefore
+//! uses the exact Smith G1 (erfc form), not the rational approximation of [`smith_g1`] that
+//! the BSDF values use as Mitsuba does (they differ by < 0.5 %).
+//!
+//! [`smith_g1`]: MicrofacetDistribution::smith_g1
 
 use crate::math::{PI, Vec2, Vec3, safe_sqrt};
 
@@ -40,7 +49,7 @@ pub struct MicrofacetDistribution {
     pub alpha_u: f32,
     /// Roughness along y.
     pub alpha_v: f32,
-    /// Sample visible normals (used for GGX; see the module docs).
+    /// Sample visible normals (see the module docs).
     pub sample_visible: bool,
 }
 
@@ -70,7 +79,7 @@ impl MicrofacetDistribution {
     /// Whether [`Self::sample`] uses visible normals.
     #[must_use]
     pub fn samples_visible(&self) -> bool {
-        self.sample_visible && self.kind == MicrofacetType::Ggx
+        self.sample_visible
     }
 
     /// The NDF D(m), normalised so that ∫ D(m) cos θm dm = 1.
@@ -120,6 +129,25 @@ impl MicrofacetDistribution {
         }
     }
 
+    /// Exact Smith G1(v, m) = 1/(1 + Λ) (Heitz 2014, "Understanding the Masking-Shadowing
+    /// Function", eq. 43; Beckmann Λ in [`beckmann_lambda`]): the normalisation of the
+    /// visible-normal density, so that [`Self::pdf`] is the exact density of [`Self::sample`].
+    fn smith_g1_exact(&self, v: Vec3, m: Vec3) -> f32 {
+        match self.kind {
+            MicrofacetType::Ggx => self.smith_g1(v, m),
+            MicrofacetType::Beckmann => {
+                if v.dot(m) * v.z <= 0.0 {
+                    return 0.0;
+                }
+                let xy = f64::from((self.alpha_u * v.x).powi(2) + (self.alpha_v * v.y).powi(2));
+                if xy == 0.0 {
+                    return 1.0;
+                }
+                (1.0 / (1.0 + beckmann_lambda(f64::from(v.z.abs()) / xy.sqrt()))) as f32
+            }
+        }
+    }
+
     /// Separable shadowing-masking G(wi, wo, m) = G1(wi, m)·G1(wo, m).
     #[must_use]
     pub fn g(&self, wi: Vec3, wo: Vec3, m: Vec3) -> f32 {
@@ -133,7 +161,7 @@ impl MicrofacetDistribution {
             if wi.z <= 0.0 {
                 return 0.0;
             }
-            self.d(m) * self.smith_g1(wi, m) * wi.dot(m).abs() / wi.z
+            self.d(m) * self.smith_g1_exact(wi, m) * wi.dot(m).max(0.0) / wi.z
         } else {
             self.d(m) * m.z.max(0.0)
         }
@@ -143,7 +171,10 @@ impl MicrofacetDistribution {
     #[must_use]
     pub fn sample(&self, wi: Vec3, u: Vec2) -> Option<(Vec3, f32)> {
         let m = if self.samples_visible() {
-            self.sample_ggx_vndf(wi, u)
+            match self.kind {
+                MicrofacetType::Ggx => self.sample_ggx_vndf(wi, u),
+                MicrofacetType::Beckmann => self.sample_beckmann_vndf(wi, u),
+            }
         } else {
             self.sample_d_cos(u)
         };
@@ -168,6 +199,24 @@ impl MicrofacetDistribution {
         let p2 = (1.0 - s) * safe_sqrt(1.0 - p1 * p1) + s * r * phi.sin();
         let nh = p1 * t1 + p2 * t2 + safe_sqrt(1.0 - p1 * p1 - p2 * p2) * vh;
         Vec3::new(self.alpha_u * nh.x, self.alpha_v * nh.y, nh.z.max(0.0)).normalize()
+    }
+
+    /// Visible normals of Beckmann (Heitz & d'Eon 2014, §4): stretch `wi` to the α = 1
+    /// configuration, sample the visible slopes there for `wi` rotated into the xz plane,
+    /// rotate back, unstretch the slopes by (α_u, α_v) and turn them into a normal.
+    fn sample_beckmann_vndf(&self, wi: Vec3, u: Vec2) -> Vec3 {
+        let ws = Vec3::new(self.alpha_u * wi.x, self.alpha_v * wi.y, wi.z).normalize();
+        let (cos_t, sin_t) = (f64::from(ws.z), f64::from(ws.x).hypot(f64::from(ws.y)));
+        let (cos_p, sin_p) = if sin_t > 0.0 {
+            (f64::from(ws.x) / sin_t, f64::from(ws.y) / sin_t)
+        } else {
+            (1.0, 0.0)
+        };
+        let (sx, sy) = beckmann_visible_slopes(cos_t, sin_t, u);
+        let (rx, ry) = (cos_p * sx - sin_p * sy, sin_p * sx + cos_p * sy);
+        let (x, y) = (f64::from(self.alpha_u) * rx, f64::from(self.alpha_v) * ry);
+        let inv = 1.0 / (1.0 + x * x + y * y).sqrt();
+        Vec3::new((-x * inv) as f32, (-y * inv) as f32, inv as f32)
     }
 
     /// Sample D(m)·cos θm (Walter et al. 2007, eqs. 28, 35; anisotropic φ as Mitsuba).
@@ -196,6 +245,125 @@ impl MicrofacetDistribution {
     }
 }
 
+/// Beckmann Smith Λ(a) for a = cot θ/α (Heitz 2014, eq. 83):
+/// Λ = (erf(a) − 1)/2 + e^{−a²}/(2a√π) = (e^{−a²}/(a√π) − erfc(a))/2.
+fn beckmann_lambda(a: f64) -> f64 {
+    0.5 * ((-a * a).exp() / (a * SQRT_PI) - erfc(a))
+}
+
+/// √π.
+const SQRT_PI: f64 = 1.772_453_850_905_516;
+
+/// Complementary error function with fractional error < 1.2·10⁻⁷ everywhere (the Chebyshev
+/// fit of Press et al., "Numerical Recipes", §6.2, `erfcc`): accurate in both tails, which
+/// the slope CDF below needs.
+fn erfc(x: f64) -> f64 {
+    let z = x.abs();
+    let t = 1.0 / (1.0 + 0.5 * z);
+    let poly = -z * z - 1.265_512_23
+        + t * (1.000_023_68
+            + t * (0.374_091_96
+                + t * (0.096_784_18
+                    + t * (-0.186_288_06
+                        + t * (0.278_868_07
+                            + t * (-1.135_203_98
+                                + t * (1.488_515_87 + t * (-0.822_152_23 + t * 0.170_872_77))))))));
+    let r = t * poly.exp();
+    if x >= 0.0 { r } else { 2.0 - r }
+}
+
+/// Inverse error function on (−1, 1): Giles' single-precision approximation ("Approximating
+/// the erfinv function", 2010) polished by Newton steps on [`erfc`].
+fn erfinv(y: f64) -> f64 {
+    let y = y.clamp(-1.0 + 1e-15, 1.0 - 1e-15);
+    let w = -((1.0 - y) * (1.0 + y)).ln();
+    let mut x = if w < 5.0 {
+        let w = w - 2.5;
+        let mut p = 2.810_226_36e-08;
+        for c in [
+            3.432_739_39e-07,
+            -3.523_387_7e-06,
+            -4.391_506_54e-06,
+            0.000_218_580_87,
+            -0.001_253_725_03,
+            -0.004_177_681_64,
+            0.246_640_727,
+            1.501_409_41,
+        ] {
+            p = c + p * w;
+        }
+        p * y
+    } else {
+        let w = w.sqrt() - 3.0;
+        let mut p = -0.000_200_214_257;
+        for c in [
+            0.000_100_950_558,
+            0.001_349_343_22,
+            -0.003_673_428_44,
+            0.005_739_507_73,
+            -0.007_622_461_3,
+            0.009_438_870_47,
+            1.001_674_06,
+            2.832_976_82,
+        ] {
+            p = c + p * w;
+        }
+        p * y
+    };
+    for _ in 0..2 {
+        // d erf/dx = 2/√π·e^{−x²}.
+        let err = (1.0 - erfc(x)) - y;
+        x -= err * 0.5 * SQRT_PI * (x * x).exp();
+    }
+    x
+}
+
+/// Slopes (x̃, ỹ) of visible normals of the α = 1 Beckmann distribution for a direction
+/// (sin θ, 0, cos θ), the normal being (−x̃, −ỹ, 1) normalised. The visible slope density is
+/// ∝ max(0, cos θ − x̃ sin θ)·e^{−x̃²−ỹ²}, so ỹ is an independent Gaussian of variance ½ and
+/// x̃ has the CDF F(x) = cos θ·(√π/2)·erfc(−x) + (sin θ/2)·e^{−x²} on x < cot θ, normalised
+/// by F(cot θ). F is inverted by Newton's method in b = erf(x), where dF/db = (√π/2)·(c − s·x)
+/// with c, s the cosine and sine, which is smooth and monotone, safeguarded by bisection.
+fn beckmann_visible_slopes(cos_t: f64, sin_t: f64, u: Vec2) -> (f64, f64) {
+    /// Newton/bisection iterations at most.
+    const MAX_ITER: usize = 60;
+    /// Convergence tolerance in b = erf(x).
+    const TOL: f64 = 1e-12;
+    let (c, s) = (cos_t.max(0.0), sin_t);
+    let cdf = |x: f64| c * 0.5 * SQRT_PI * erfc(-x) + 0.5 * s * (-x * x).exp();
+    // Upper end x_max = cot θ (+∞ at normal incidence, where erf(x_max) = 1).
+    let (b_max, norm) = if s * 6.0 < c {
+        (1.0, c * SQRT_PI)
+    } else {
+        let x_max = c / s;
+        (1.0 - erfc(x_max), cdf(x_max))
+    };
+    let target = f64::from(u.x) * norm;
+    let (mut lo, mut hi) = (-1.0_f64, b_max);
+    // Start at the median of the Gaussian-like shape, clamped into the bracket.
+    let mut b = (2.0 * f64::from(u.x) - 1.0).clamp(lo, hi);
+    for _ in 0..MAX_ITER {
+        let x = erfinv(b);
+        let g = cdf(x) - target;
+        if g > 0.0 {
+            hi = b;
+        } else {
+            lo = b;
+        }
+        let slope = 0.5 * SQRT_PI * (c - s * x);
+        let mut next = if slope > 0.0 { b - g / slope } else { f64::NAN };
+        if !(next > lo && next < hi) {
+            next = 0.5 * (lo + hi);
+        }
+        let done = (next - b).abs() < TOL;
+        b = next;
+        if done {
+            break;
+        }
+    }
+    (erfinv(b), erfinv(2.0 * f64::from(u.y) - 1.0))
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -218,7 +386,86 @@ mod tests {
             // Narrower lobes near the pole exceed the harness's integration accuracy.
             MicrofacetDistribution::new(MicrofacetType::Ggx, 0.5, 0.25, true),
             MicrofacetDistribution::new(MicrofacetType::Ggx, 0.4, 0.2, false),
+            MicrofacetDistribution::new(MicrofacetType::Beckmann, 0.3, 0.2, false),
         ]
+    }
+
+    /// Incidence angles of the Beckmann visible-normal χ² tests (degrees).
+    const VNDF_THETAS: [f32; 3] = [0.0, 45.0, 80.0];
+    /// Azimuth of those directions (degrees), off the anisotropy axes.
+    const VNDF_PHI: f32 = 30.0;
+    /// Midpoint subdivisions of the expected counts: at grazing incidence the density's edge
+    /// wi·m = 0 crosses the pole cells, whose default 8×8 rule is off by ~20 % there (χ² = 175,
+    /// dof 89 at θ = 80° with 8; 98, p = 0.25 with 40).
+    const VNDF_SUBDIVISIONS: usize = 40;
+
+    #[test]
+    fn chi2_beckmann_visible_normals() {
+        let cases = [
+            MicrofacetDistribution::new(MicrofacetType::Beckmann, 0.3, 0.3, true),
+            MicrofacetDistribution::new(MicrofacetType::Beckmann, 0.2, 0.5, true),
+        ];
+        for d in cases {
+            assert!(d.samples_visible());
+            for theta in VNDF_THETAS {
+                let (t, p) = (theta.to_radians(), VNDF_PHI.to_radians());
+                let wi = Vec3::new(t.sin() * p.cos(), t.sin() * p.sin(), t.cos());
+                let t = Chi2Test::new(SphericalDomain, RES, N_SAMPLES, SEED)
+                    .with_subdivisions(VNDF_SUBDIVISIONS);
+                let r = t.run(|u| d.sample(wi, u).map(|s| s.0), |m| d.pdf(wi, m));
+                let what = format!("{d:?} θ={theta}");
+                r.assert_pass(ALPHA, &what);
+                eprintln!(
+                    "{what}: χ² = {:.1}, dof {}, p = {:.3}, ∫pdf = {:.5}",
+                    r.statistic, r.dof, r.p_value, r.pdf_integral
+                );
+                assert!(
+                    (r.pdf_integral - 1.0).abs() < 0.01,
+                    "{what}: ∫pdf = {}",
+                    r.pdf_integral
+                );
+                // Every sample is a normal that `wi` sees from the front.
+                let mut rng = crate::sampling::Pcg32::new(SEED, 1);
+                for _ in 0..1000 {
+                    let (m, pdf) = d.sample(wi, rng.uniform2()).expect("sample");
+                    assert!(
+                        m.z > 0.0 && wi.dot(m) >= -1e-6 && pdf > 0.0,
+                        "{what}: {m:?}"
+                    );
+                }
+            }
+        }
+    }
+
+    /// Largest relative error of the rational Beckmann G1 (what `f` uses, as Mitsuba) against
+    /// the exact Smith G1 that normalises the visible-normal pdf.
+    const G1_APPROX_TOL: f32 = 0.005;
+
+    #[test]
+    fn g1_approximation_error() {
+        let d = MicrofacetDistribution::new(MicrofacetType::Beckmann, 1.0, 1.0, true);
+        let mut worst = 0.0f32;
+        for i in 1..2000 {
+            let theta = 0.5 * PI * i as f32 / 2000.0;
+            let v = Vec3::new(theta.sin(), 0.0, theta.cos());
+            let (a, e) = (d.smith_g1(v, Vec3::Z), d.smith_g1_exact(v, Vec3::Z));
+            worst = worst.max((a / e - 1.0).abs());
+        }
+        eprintln!("max |G1_rational/G1_exact − 1| = {worst}");
+        assert!(worst < G1_APPROX_TOL, "{worst}");
+    }
+
+    #[test]
+    fn erf_helpers() {
+        // erfc(0.5) and erfc(2) to 8 digits (Abramowitz & Stegun, table 7.1).
+        assert!((erfc(0.5) - 0.479_500_122).abs() < 1e-7);
+        assert!((erfc(2.0) / 0.004_677_734_981 - 1.0).abs() < 1e-6);
+        assert!((erfc(-1.0) - (2.0 - 0.157_299_207)).abs() < 1e-7);
+        for i in 1..1000 {
+            let y = -1.0 + 2.0 * f64::from(i) / 1000.0;
+            let x = erfinv(y);
+            assert!(((1.0 - erfc(x)) - y).abs() < 1e-12, "erfinv({y}) = {x}");
+        }
     }
 
     #[test]

@@ -31,8 +31,10 @@ fn half_vector(wo: Vec3, wi: Vec3, eta: f32) -> (Vec3, f32, bool) {
 }
 
 impl RoughDielectricBsdf {
-    /// The distribution that sampling uses: D·cos sampling gets Walter et al.'s widened
-    /// lobe (eq. 32 discussion, factor 1.2 − 0.2√|cos θo|), as Mitsuba.
+    /// The distribution that sampling uses: visible normals (the default, GGX and Beckmann)
+    /// sample the distribution itself, whose weights G1(wi, m)·(1/η²) are bounded; only D·cos
+    /// sampling (`sample_visible = false`) gets Walter et al.'s widened lobe (eq. 32
+    /// discussion, factor 1.2 − 0.2√|cos θo|), as Mitsuba, to tame its weights.
     fn sampling_distr(&self, cos_o: f32) -> MicrofacetDistribution {
         if self.distr.samples_visible() {
             self.distr
@@ -102,7 +104,8 @@ impl RoughDielectricBsdf {
         }
         let wo_up = if wo.z > 0.0 { wo } else { -wo };
         let (m, _) = self.sampling_distr(wo.z).sample(wo_up, u)?;
-        // D·cos sampling can pick a facet that `wo` sees from behind; refracting through it
+        // D·cos sampling can pick a facet that `wo` sees from behind (visible normals never
+        // do, up to rounding); refracting through it
         // would reach directions whose half vector is another, front-facing facet, outside
         // what `pdf` accounts for.
         if wo_up.dot(m) <= 0.0 {

@@ -90,8 +90,13 @@ fn dir(theta_deg: f32, phi_deg: f32) -> Vec3 {
 
 /// χ² of the non-delta samples of `b` for `wo` against `b.pdf`.
 fn chi2(b: &Bsdf, wo: Vec3, what: &str) {
+    chi2_sub(b, wo, what, 8);
+}
+
+/// [`chi2`] with `sub`×`sub` midpoint subdivisions of the expected counts.
+fn chi2_sub(b: &Bsdf, wo: Vec3, what: &str, sub: usize) {
     let rng = RefCell::new(Pcg32::new(SEED, 77));
-    let t = Chi2Test::new(SphericalDomain, RES, N_CHI2, SEED);
+    let t = Chi2Test::new(SphericalDomain, RES, N_CHI2, SEED).with_subdivisions(sub);
     let r = t.run(
         |u| {
             let uc = rng.borrow_mut().uniform();
@@ -180,6 +185,48 @@ fn chi2_rough_dielectric_at(theta: f32) {
     }
 }
 
+/// Incidence angles (degrees) of the Beckmann visible-normal χ² tests: outside and inside
+/// (θ > 90°); with η = 1.3, 135° is past the critical angle (sin 45° > 1/1.3), and with
+/// η = 1/1.3, 60° and 80° are.
+const BECKMANN_THETAS: [f32; 6] = [30.0, 60.0, 80.0, 110.0, 135.0, 160.0];
+/// IORs of those tests (the Mitsuba media scene's 1.3 and its inverse).
+const BECKMANN_ETAS: [f32; 2] = [1.3, 1.0 / 1.3];
+/// Midpoint subdivisions of the expected counts: refraction compresses the lobe and its
+/// edges (wo·m = 0, TIR) cut through cells, which the default 8×8 rule resolves poorly.
+const BECKMANN_SUBDIVISIONS: usize = 24;
+
+#[test]
+fn chi2_rough_dielectric_beckmann_visible() {
+    for eta in BECKMANN_ETAS {
+        for theta in BECKMANN_THETAS {
+            let wo = dir(theta, 40.0);
+            for distr in [beckmann(0.3, 0.3), beckmann(0.15, 0.4)] {
+                chi2_sub(
+                    &rough_dielectric(distr, eta),
+                    wo,
+                    &format!("roughdielectric {distr:?} η={eta} θ={theta}"),
+                    BECKMANN_SUBDIVISIONS,
+                );
+            }
+        }
+    }
+}
+
+#[test]
+fn chi2_rough_conductor_beckmann_visible() {
+    for theta in [0.0, 30.0, 60.0, 80.0, 88.0] {
+        let wo = dir(theta, 40.0);
+        for distr in [beckmann(0.3, 0.3), beckmann(0.4, 0.15)] {
+            chi2_sub(
+                &rough_conductor(distr, 0.2, 3.0),
+                wo,
+                &format!("roughconductor {distr:?} θ={theta}"),
+                BECKMANN_SUBDIVISIONS,
+            );
+        }
+    }
+}
+
 /// OPEN ISSUE: at θ = 70° GGX α = 0.3, η = 1.5 fails (χ² = 438.5, dof 344, p = 4e-4) although
 /// ∫pdf equals the accepted fraction (0.9749 vs 0.9750); the excess is in the small cells at
 /// the +z pole (reflection tail). Not yet known whether this is the harness's pole
@@ -201,6 +248,13 @@ fn sample_agrees_with_eval_and_pdf() {
         rough_plastic(beckmann(0.2, 0.2), false),
         rough_conductor(ggx(0.3, 0.2), 0.2, 3.0),
         rough_dielectric(beckmann(0.3, 0.3), 1.5),
+        rough_dielectric(beckmann(0.3, 0.3), 1.3),
+        rough_dielectric(beckmann(0.15, 0.4), 1.0 / 1.3),
+        rough_dielectric(
+            MicrofacetDistribution::new(MicrofacetType::Beckmann, 0.3, 0.3, false),
+            1.3,
+        ),
+        rough_conductor(beckmann(0.4, 0.15), 0.2, 3.0),
         rough_dielectric(ggx(0.3, 0.3), 1.5),
         Bsdf::TwoSided(Box::new(rough_conductor(beckmann(0.2, 0.2), 1.2, 2.0))),
     ];
@@ -233,6 +287,13 @@ fn sample_agrees_with_eval_and_pdf() {
                     w.is_finite() && w.min_component() >= 0.0,
                     "{b:?}: weight {w:?}"
                 );
+                let expect = f * (x.wi.z.abs() / pdf);
+                for i in 0..4 {
+                    assert!(
+                        (w[i] - expect[i]).abs() <= 1e-3 * expect[i].abs() + 1e-6,
+                        "{b:?}: weight {w:?} vs f·|cos|/pdf {expect:?}"
+                    );
+                }
             }
         }
     }
@@ -408,7 +469,9 @@ fn delta_bsdfs_have_no_density() {
 /// B = normalize(0.2, 0.1, 0.8), Mitsuba wo ∈ {R = normalize(−0.4, 0.1, 0.7),
 /// T = normalize(−0.2, −0.1, −0.8), G = normalize(0.8, −0.3, 0.2)}. Mitsuba's si.wi is our
 /// `wo`, its `wo` our `wi`. Pdfs are compared only where we use the same sampling technique
-/// (GGX visible normals, cosine hemisphere): Beckmann uses D·cos sampling here.
+/// (GGX visible normals, cosine hemisphere): Beckmann visible-normal pdfs use the exact Smith
+/// G1 where Mitsuba uses the rational approximation (≤ 0.32 % apart), and no Mitsuba pdfs of
+/// Beckmann were recorded.
 #[test]
 fn values_match_mitsuba() {
     let n = |x: f32, y: f32, z: f32| Vec3::new(x, y, z).normalize();
@@ -485,4 +548,65 @@ fn named_conductors() {
     );
     let e = lookup_conductor("Unobtainium").unwrap_err();
     assert!(e.contains("Unobtainium") && e.contains("Au"), "{e}");
+}
+
+/// Samples of the firefly check.
+const N_FIREFLY: usize = 1_000_000;
+/// Roughness of the firefly check (the Mitsuba media scene's rough dielectric).
+const FIREFLY_ALPHA: f32 = 0.3;
+/// Relative IOR of the firefly check.
+const FIREFLY_ETA: f32 = 1.3;
+/// Headroom over the analytic bound for Walter's rational G1 in `f` against the exact Smith
+/// G1 in the visible-normal pdf (see `microfacet::tests::g1_approximation_error`).
+const G1_HEADROOM: f32 = 1.01;
+
+/// With visible normals the weight of a rough dielectric sample is
+/// G1(wi, m)·G1ᵃ(wo, m)/G1(wo, m) (·1/η² for refraction in radiance mode), so it is bounded
+/// by max(1, 1/η²)·G1_HEADROOM; D·cos sampling with the widened lobe had no such bound.
+#[test]
+fn rough_dielectric_beckmann_weights_are_bounded() {
+    let b = rough_dielectric(beckmann(FIREFLY_ALPHA, FIREFLY_ALPHA), FIREFLY_ETA);
+    for theta in [70.0_f32, 110.0] {
+        let wo = dir(theta, 0.0);
+        let eta_rel = if wo.z > 0.0 {
+            FIREFLY_ETA
+        } else {
+            1.0 / FIREFLY_ETA
+        };
+        let bound = (1.0 / (eta_rel * eta_rel)).max(1.0) * G1_HEADROOM;
+        let mut rng = Pcg32::new(SEED, 5);
+        let (mut max_w, mut n) = (0.0_f32, 0usize);
+        for _ in 0..N_FIREFLY {
+            let Some(x) = b.sample_f(wo, rng.uniform(), rng.uniform2(), TransportMode::Radiance)
+            else {
+                continue;
+            };
+            n += 1;
+            max_w = max_w.max(x.weight()[0]);
+        }
+        // For comparison (not asserted): the D·cos sampler with the widened lobe.
+        let old = rough_dielectric(
+            MicrofacetDistribution::new(
+                MicrofacetType::Beckmann,
+                FIREFLY_ALPHA,
+                FIREFLY_ALPHA,
+                false,
+            ),
+            FIREFLY_ETA,
+        );
+        let mut rng = Pcg32::new(SEED, 5);
+        let old_max = (0..N_FIREFLY)
+            .filter_map(|_| {
+                old.sample_f(wo, rng.uniform(), rng.uniform2(), TransportMode::Radiance)
+            })
+            .map(|x| x.weight()[0])
+            .fold(0.0_f32, f32::max);
+        eprintln!(
+            "θo = {theta}°: max weight {max_w} over {n} samples (bound {bound}); D·cos: {old_max}"
+        );
+        assert!(
+            max_w <= bound,
+            "θo = {theta}°: max weight {max_w} > {bound}"
+        );
+    }
 }
