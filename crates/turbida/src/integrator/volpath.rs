@@ -326,22 +326,13 @@ fn sample_ld(
     r_p: SampledSpectrum,
     eval: impl Fn(Vec3) -> (SampledSpectrum, f32),
 ) -> SampledSpectrum {
-    let n_lights = scene.lights.len();
-    let (li, _) = sample_discrete_uniform(sampler.get_1d(), n_lights);
-    let u_light = sampler.get_2d();
-    let uc = sampler.get_1d();
-    let light = &scene.lights[li];
-    let Some(ls) = light.sample_li(ctx, u_light, uc, wl) else {
+    let Some((ls, light_pdf)) = sample_light(scene, ctx, sampler, wl) else {
         return SampledSpectrum::ZERO;
     };
-    if ls.pdf <= 0.0 || ls.l.is_zero() {
-        return SampledSpectrum::ZERO;
-    }
     let (f_hat, scatter_pdf) = eval(ls.wi);
     if f_hat.is_zero() {
         return SampledSpectrum::ZERO;
     }
-    let light_pdf = ls.pdf / n_lights as f32;
     shadow_contribution(
         scene,
         ctx.p,
@@ -357,6 +348,26 @@ fn sample_ld(
         scatter_pdf,
         ls.is_delta,
     )
+}
+
+/// Pick a light uniformly and sample a point on it: the sample and its pdf (selection × solid
+/// angle), or `None` when it carries nothing.
+fn sample_light(
+    scene: &Scene,
+    ctx: &LightSampleContext,
+    sampler: &mut Sampler,
+    wl: &SampledWavelengths,
+) -> Option<(crate::light::LightLiSample, f32)> {
+    let n_lights = scene.lights.len();
+    let (li, _) = sample_discrete_uniform(sampler.get_1d(), n_lights);
+    let u_light = sampler.get_2d();
+    let uc = sampler.get_1d();
+    let ls = scene.lights[li].sample_li(ctx, u_light, uc, wl)?;
+    if ls.pdf <= 0.0 || ls.l.is_zero() {
+        return None;
+    }
+    let light_pdf = ls.pdf / n_lights as f32;
+    Some((ls, light_pdf))
 }
 
 /// Direct light at a surface vertex.
@@ -376,17 +387,9 @@ fn sample_ld_surface(
     frame: &Frame,
     wo: Vec3,
 ) -> SampledSpectrum {
-    let n_lights = scene.lights.len();
-    let (li, _) = sample_discrete_uniform(sampler.get_1d(), n_lights);
-    let u_light = sampler.get_2d();
-    let uc = sampler.get_1d();
-    let light = &scene.lights[li];
-    let Some(ls) = light.sample_li(ctx, u_light, uc, wl) else {
+    let Some((ls, light_pdf)) = sample_light(scene, ctx, sampler, wl) else {
         return SampledSpectrum::ZERO;
     };
-    if ls.pdf <= 0.0 || ls.l.is_zero() {
-        return SampledSpectrum::ZERO;
-    }
     let wi = frame.to_local(ls.wi);
     let f_hat = bsdf.f(wo, wi, TransportMode::Radiance) * wi.z.abs();
     // Light leaking through where shading and geometric normals disagree.
@@ -401,7 +404,6 @@ fn sample_ld_surface(
         medium
     };
     let o = offset_ray_origin(hit.p, hit.ng, ls.wi);
-    let light_pdf = ls.pdf / n_lights as f32;
     shadow_contribution(
         scene,
         o,

@@ -192,7 +192,14 @@ pub fn chi2_upper_tail(x: f64, dof: usize) -> f64 {
     gamma_q(dof as f64 / 2.0, x / 2.0)
 }
 
-fn ln_gamma(x: f64) -> f64 {
+/// ln Γ(x) for x > 0 (Lanczos approximation, g = 7, n = 9; ~15 digits).
+#[must_use]
+pub fn ln_gamma(x: f64) -> f64 {
+    if x < 0.5 {
+        // Reflection formula.
+        let pi = std::f64::consts::PI;
+        return (pi / (pi * x).sin()).ln() - ln_gamma(1.0 - x);
+    }
     // Lanczos approximation (g = 7, n = 9).
     const C: [f64; 9] = [
         0.999_999_999_999_809_93,

@@ -428,32 +428,7 @@ pub fn student_t_two_sided_p(t: f64, dof: f64) -> f64 {
     regularized_incomplete_beta(x, 0.5 * dof, 0.5)
 }
 
-/// ln Γ(x) for x > 0 (Lanczos, g = 7, n = 9; ~15 digits).
-fn ln_gamma(x: f64) -> f64 {
-    const C: [f64; 9] = [
-        0.999_999_999_999_809_93,
-        676.520_368_121_885_1,
-        -1_259.139_216_722_402_8,
-        771.323_428_777_653_13,
-        -176.615_029_162_140_59,
-        12.507_343_278_686_905,
-        -0.138_571_095_265_720_12,
-        9.984_369_578_019_571_6e-6,
-        1.505_632_735_149_311_6e-7,
-    ];
-    if x < 0.5 {
-        // Reflection.
-        let pi = std::f64::consts::PI;
-        return (pi / (pi * x).sin()).ln() - ln_gamma(1.0 - x);
-    }
-    let x = x - 1.0;
-    let mut a = C[0];
-    let t = x + 7.5;
-    for (i, c) in C.iter().enumerate().skip(1) {
-        a += c / (x + i as f64);
-    }
-    0.5 * (2.0 * std::f64::consts::PI).ln() + (x + 0.5) * t.ln() - t + a.ln()
-}
+use turbida::sampling::chi2::ln_gamma;
 
 /// `I_x(a, b)`, the regularised incomplete beta function (continued fraction, Lentz;
 /// Numerical Recipes §6.4).
