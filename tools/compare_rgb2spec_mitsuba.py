@@ -1,7 +1,7 @@
 #!/usr/bin/env python3
 """Compare our Jakob–Hanika table (crates/turbida/data/rgb2spec_srgb.bin) with Mitsuba 3's.
 
-Dev-only. Usage: /work/main/.venv/bin/python tools/compare_rgb2spec_mitsuba.py
+Dev-only. Usage: .venv/bin/python tools/compare_rgb2spec_mitsuba.py
 Prints, per colour, the largest |ours − Mitsuba| of the albedo spectrum over 360–830 nm.
 """
 import os

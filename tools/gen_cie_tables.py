@@ -10,7 +10,7 @@ Dev-only (needs colour-science); the generated Rust file is committed.
   chromaticity, scaled to meet the tabulated value at 780 nm, then linearly interpolated to
   1 nm (as CIE 015 recommends for daylight SPDs).
 
-Usage: /work/main/.venv/bin/python tools/gen_cie_tables.py
+Usage: .venv/bin/python tools/gen_cie_tables.py
 """
 import os
 import warnings

@@ -25,6 +25,16 @@ pub mod tracking;
 
 pub use error::{Error, Result};
 
+/// Mitsuba's participating-media test data for the tests: `$TURBIDA_PEER_DIR`, else
+/// `shared/peer/mitsuba-media` beside the repository (where CI lays it).
+#[cfg(test)]
+pub(crate) fn peer_data_dir() -> std::path::PathBuf {
+    std::env::var_os("TURBIDA_PEER_DIR").map_or_else(
+        || Path::new(env!("CARGO_MANIFEST_DIR")).join("../../../shared/peer/mitsuba-media"),
+        std::path::PathBuf::from,
+    )
+}
+
 use std::path::Path;
 
 /// Load and build a scene file: `.json` (native) or `.xml` (Mitsuba 3, with `defines`

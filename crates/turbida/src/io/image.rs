@@ -476,14 +476,13 @@ mod tests {
         fs::remove_dir_all(dir).unwrap();
     }
 
-    /// The shared Mitsuba test texture (512×256 half-float RGB).
-    const MUSEUM: &str = "/work/shared/peer/mitsuba-media/common/textures/museum.exr";
-
     #[test]
     fn reads_the_museum_environment_map() {
-        let path = Path::new(MUSEUM);
+        // The shared Mitsuba test texture (512×256 half-float RGB).
+        let museum = crate::peer_data_dir().join("common/textures/museum.exr");
+        let path = museum.as_path();
         if !path.is_file() {
-            println!("SKIPPED reads_the_museum_environment_map: {MUSEUM} is absent");
+            println!("SKIPPED reads_the_museum_environment_map: {} is absent", path.display());
             return;
         }
         let img = Image::read(path).unwrap();

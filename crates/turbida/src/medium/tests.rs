@@ -24,7 +24,7 @@ fn wl() -> SampledWavelengths {
 }
 
 fn data_dir() -> PathBuf {
-    PathBuf::from("/work/shared/peer/mitsuba-media/tests/scenes/participating_media/textures")
+    crate::peer_data_dir().join("tests/scenes/participating_media/textures")
 }
 
 /// Loads a Mitsuba test grid, or `None` with a skip message if the data is absent.

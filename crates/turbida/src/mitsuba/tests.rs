@@ -346,10 +346,7 @@ fn errors_in_included_files_name_that_file() {
 // --- conformance scenes -----------------------------------------------------------------
 
 fn peer_dir() -> Option<PathBuf> {
-    let dir = std::env::var_os("TURBIDA_PEER_DIR").map_or_else(
-        || Path::new(env!("CARGO_MANIFEST_DIR")).join("../../../shared/peer/mitsuba-media"),
-        PathBuf::from,
-    );
+    let dir = crate::peer_data_dir();
     if dir.join("tests/scenes/participating_media").is_dir() {
         Some(dir)
     } else {
