@@ -482,7 +482,10 @@ mod tests {
         let museum = crate::peer_data_dir().join("common/textures/museum.exr");
         let path = museum.as_path();
         if !path.is_file() {
-            println!("SKIPPED reads_the_museum_environment_map: {} is absent", path.display());
+            println!(
+                "SKIPPED reads_the_museum_environment_map: {} is absent",
+                path.display()
+            );
             return;
         }
         let img = Image::read(path).unwrap();
