@@ -189,14 +189,14 @@ impl TriangleMesh {
         Self::new(p, Some(n), Some(uv), idx, to_world, flip_normals, false)
     }
 
-    /// Load a Wavefront OBJ file (see [`TriangleMesh::new`] for the semantics).
-    pub fn load_obj(
+    /// A mesh from a loader's data; errors are prefixed with the file name.
+    fn from_file_data(
         path: &Path,
+        d: MeshData,
         to_world: Transform,
         flip_normals: bool,
         face_normals: bool,
     ) -> Result<Self, String> {
-        let d = super::obj::read_obj(path)?;
         Self::new(
             d.positions,
             d.normals,
@@ -209,6 +209,22 @@ impl TriangleMesh {
         .map_err(|e| format!("{}: {e}", path.display()))
     }
 
+    /// Load a Wavefront OBJ file (see [`TriangleMesh::new`] for the semantics).
+    pub fn load_obj(
+        path: &Path,
+        to_world: Transform,
+        flip_normals: bool,
+        face_normals: bool,
+    ) -> Result<Self, String> {
+        Self::from_file_data(
+            path,
+            super::obj::read_obj(path)?,
+            to_world,
+            flip_normals,
+            face_normals,
+        )
+    }
+
     /// Load a PLY file, ascii or binary (see [`TriangleMesh::new`] for the semantics).
     pub fn load_ply(
         path: &Path,
@@ -216,17 +232,13 @@ impl TriangleMesh {
         flip_normals: bool,
         face_normals: bool,
     ) -> Result<Self, String> {
-        let d = super::ply::read_ply(path)?;
-        Self::new(
-            d.positions,
-            d.normals,
-            d.uvs,
-            d.indices,
+        Self::from_file_data(
+            path,
+            super::ply::read_ply(path)?,
             to_world,
             flip_normals,
             face_normals,
         )
-        .map_err(|e| format!("{}: {e}", path.display()))
     }
 
     /// Number of triangles.
