@@ -50,11 +50,9 @@ def test_scene_list_matches_the_folder(peer_dir):
 
 # Known failures, tracked in issue #3 (a case we cannot pass is a bug to fix, never dropped:
 # it still renders and reports its Z-test here; strict=False so a fix shows up as XPASS).
-KNOWN_FAILURES = {
-    "test_hetero_sigmat_albedo_volpath": "27/6912 Z-test entries fail (17 allowed): scattered pixels in the "
-    "dense block 2-9% brighter than Mitsuba; mean ratio (0.993, 1.001, 1.008). Albedo spectra > 1 from "
-    "the RGB albedo grid (as Mitsuba upsamples it) - cause not isolated yet",
-}
+# Empty since volpath weights real collisions by the albedo instead of absorbing at the hero
+# wavelength (that had 2-3x Mitsuba's per-sample variance in hetero_sigmat_albedo: 27 fails).
+KNOWN_FAILURES: dict[str, str] = {}
 
 
 @pytest.mark.parametrize(

@@ -101,27 +101,28 @@ pub fn volpath_li(
                             l += betap * mp.sigma_a.clamp_zero() * mp.le / r_e.average();
                         }
                     }
-                    // Choose the event with probabilities ∝ σa, σs, σn at the hero wavelength.
-                    // Where the albedo exceeds 1 (σa < 0, Mitsuba's unbounded RGB albedo
-                    // grids) a real collision always scatters, with probability σt/σ_maj, and
-                    // the weight σs/σt > 1 carries the excess, as in Mitsuba's volpath.
-                    let sigma_sel = mp.sigma_s.zip(mp.sigma_a + mp.sigma_s, f32::min);
-                    let p_absorb = mp.sigma_a[0].max(0.0) / sigma_maj[0];
-                    let p_scatter = sigma_sel[0] / sigma_maj[0];
+                    // Real or null collision, with probabilities σt/σ_maj and σn/σ_maj at the
+                    // hero wavelength. A real collision always scatters and carries the albedo
+                    // σs/σt as a weight (absorption as weight, as Mitsuba's volpath), instead of
+                    // pbrt-v4's analogue absorption event with probability σa/σ_maj: in a
+                    // chromatic medium the hero wavelength's absorption would end paths that
+                    // still carry the other wavelengths, which measured 2-3x the per-sample
+                    // variance of Mitsuba's volpath in its peer scenes. Russian roulette on the
+                    // MIS-normalised throughput ends paths instead. σs/σt > 1 where an RGB albedo
+                    // grid's spectrum exceeds 1 (σa < 0); σt = σa + σs stays the true extinction.
+                    let sigma_t = (mp.sigma_a + mp.sigma_s).clamp_zero();
+                    let p_scatter = sigma_t[0] / sigma_maj[0];
                     let u_mode = rng.uniform();
-                    if u_mode < p_absorb {
-                        terminated = true;
-                        ControlFlow::Break(())
-                    } else if u_mode < p_absorb + p_scatter {
+                    if u_mode < p_scatter {
                         // Real scattering.
                         if depth + 2 > max_depth {
                             terminated = true;
                             return ControlFlow::Break(());
                         }
                         depth += 1;
-                        let pdf = t_maj[0] * sigma_sel[0];
+                        let pdf = t_maj[0] * sigma_t[0];
                         beta *= t_maj * mp.sigma_s / pdf;
-                        r_u *= t_maj * sigma_sel / pdf;
+                        r_u *= t_maj * sigma_t / pdf;
                         if beta.is_zero() || r_u.is_zero() {
                             terminated = true;
                             return ControlFlow::Break(());
@@ -186,6 +187,14 @@ pub fn volpath_li(
             if let Some(next) = scattered {
                 ray = next;
                 t_max = f32::INFINITY;
+                // Medium vertices play the same roulette as surface vertices: with absorption
+                // as a weight, it is what ends paths in a medium of albedo < 1.
+                if depth >= settings.rr_depth {
+                    match russian_roulette(beta * eta_scale / r_u.average(), sampler.get_1d()) {
+                        Some(q) => beta /= q,
+                        None => return l,
+                    }
+                }
                 continue;
             }
             beta *= t_maj / t_maj[0];
@@ -299,18 +308,23 @@ pub fn volpath_li(
 
         // ---- Russian roulette (Mitsuba's rule on the MIS-normalised throughput) --------------
         if depth >= settings.rr_depth {
-            let rr_beta = beta * eta_scale / r_u.average();
-            let q = rr_beta.max_component().min(0.95);
-            if !(sampler.get_1d() < q) {
-                break;
+            match russian_roulette(beta * eta_scale / r_u.average(), sampler.get_1d()) {
+                Some(q) => beta /= q,
+                None => break,
             }
-            beta /= q;
         }
         if beta.is_zero() || !beta.is_finite() {
             break;
         }
     }
     l
+}
+
+/// Mitsuba's Russian roulette on the MIS-normalised throughput `rr_beta` (times η²): survive
+/// with probability q = min(max_λ rr_beta, 0.95); returns q, or `None` when the path ends.
+fn russian_roulette(rr_beta: SampledSpectrum, u: f32) -> Option<f32> {
+    let q = rr_beta.max_component().min(0.95);
+    (u < q).then_some(q)
 }
 
 /// Direct light at a medium vertex (`eval(wi) = (phase value, phase pdf)`).
