@@ -38,6 +38,12 @@ MAINLINE = (
     "test_homo_spectral_sigmat_volpathmis",
     "test_surf_area_light_volpath",
 )
+PR17_SUBDIR = ("pr17-emissive", *SCENE_SUBDIR)
+PR17 = (
+    "test_hetero_sigmat_albedo_emissive_volpath",
+    "test_homo_emissive_sphere_volpath",
+    "test_homo_emitter_inside_emissive_medium_volpath",
+)
 assert PEER_SPP == 868
 
 
@@ -55,15 +61,14 @@ def test_scene_list_matches_the_folder(peer_dir):
 KNOWN_FAILURES: dict[str, str] = {}
 
 
-@pytest.mark.parametrize(
-    "stem",
-    [
+def _params(stems):
+    return [
         pytest.param(s, marks=pytest.mark.xfail(reason=KNOWN_FAILURES[s], strict=False)) if s in KNOWN_FAILURES else s
-        for s in MAINLINE
-    ],
-)
-def test_peer_scene(peer_dir, stem):
-    d = peer_dir.joinpath(*SCENE_SUBDIR)
+        for s in stems
+    ]
+
+
+def _render_and_check(d, stem):
     xml = d / f"{stem}.xml"
     if not xml.is_file():
         pytest.skip(f"peer media scene not found: {xml} (set TURBIDA_PEER_DIR to the mitsuba-media folder)")
@@ -71,10 +76,25 @@ def test_peer_scene(peer_dir, stem):
     ref_rgb = read_exr(d / "refs" / f"{base}_ref_spectral.exr")
     var_xyz = rc.rgb_to_xyz(read_exr(d / "refs" / f"{base}_ref_spectral_var.exr"))
     assert ref_rgb.shape == (PEER_RES, PEER_RES, 3)
-
     scene = turbida.load_file(xml, spp=PEER_SPP, integrator=integrator)
     ours = np.asarray(turbida.render(scene, spp=PEER_SPP, seed=PEER_SEED), dtype=np.float64)
     assert ours.shape == ref_rgb.shape
-    ratio = rc.mean_ratio(ours, ref_rgb)
-    print(f"{stem}: mean ratio {np.round(ratio, 4).tolist()}")
+    print(f"{stem}: mean ratio {np.round(rc.mean_ratio(ours, ref_rgb), 4).tolist()}")
     assert_z_test(f"peer_{stem}", ours, ref_rgb, var_xyz, PEER_SPP)
+
+
+@pytest.mark.parametrize("stem", _params(MAINLINE))
+def test_peer_scene(peer_dir, stem):
+    _render_and_check(peer_dir.joinpath(*SCENE_SUBDIR), stem)
+
+
+@pytest.mark.parametrize("stem", _params(PR17))
+def test_pr17_emissive_scene(peer_dir, stem):
+    _render_and_check(peer_dir.joinpath(*PR17_SUBDIR), stem)
+
+
+def test_pr17_scene_list_matches_the_folder(peer_dir):
+    d = peer_dir.joinpath(*PR17_SUBDIR)
+    if not d.is_dir():
+        pytest.skip(f"pr17-emissive folder not found at {d} (set TURBIDA_PEER_DIR)")
+    assert sorted(p.stem for p in d.glob("test_*.xml")) == sorted(PR17)

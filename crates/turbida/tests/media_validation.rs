@@ -166,6 +166,47 @@ fn beer_lambert_through_an_absorbing_slab() {
     }
 }
 
+/// Emission of a pure absorber of thickness d seen head-on, in closed form: with source term
+/// j = σa·Le (`"absorption"`, pbrt-v4) L = Le·(1 − e^(−σt·d)); with j = Le (`"source"`,
+/// Mitsuba PR 678) L = Le·(1 − e^(−σt·d))/σt, and L = Le·d for σt = 0, which needs the null
+/// density `sigma_n` for any tentative collision to estimate it.
+#[test]
+fn emission_of_an_absorbing_slab_matches_the_closed_form() {
+    const D: f32 = 1.0; // slab thickness (cube scaled by 0.5 in z)
+    let cases: [(&str, f32, f32, f64); 4] = [
+        ("absorption", 0.5, 0.0, 1.0 - (-0.5f64).exp()),
+        ("source", 0.5, 0.0, (1.0 - (-0.5f64).exp()) / 0.5),
+        ("source", 2.0, 3.0, (1.0 - (-2.0f64).exp()) / 2.0),
+        ("source", 0.0, 1.0, f64::from(D)),
+    ];
+    for (model, sigma_t, sigma_n, expect) in cases {
+        let json = format!(
+            r#"{{"type": "scene",
+            "integrator": {{"type": "volpath", "max_depth": -1}},
+            "sensor": {{"type": "orthographic",
+                "to_world": [{{"lookat": {{"origin": [0, 0, 6], "target": [0, 0, 0]}}}}],
+                "film": {{"type": "hdrfilm", "width": 8, "height": 8, "rfilter": {{"type": "box"}}}}}},
+            "m": {{"type": "homogeneous", "sigma_t": {sigma_t}, "albedo": 0.0, "sigma_n": {sigma_n},
+                   "radiance": [1, 1, 1], "emission_model": "{model}"}},
+            "slab": {{"type": "cube", "to_world": [{{"scale": [3, 3, 0.5]}}], "bsdf": {{"type": "null"}},
+                      "interior": {{"type": "ref", "id": "m"}}}}
+            }}"#
+        );
+        let (mean, se, _) = mean_and_se(&json);
+        for c in 0..3 {
+            let tol = N_SIGMA * se[c] + SYSTEMATIC * expect * 5.0;
+            assert!(
+                (mean[c] - expect).abs() < tol,
+                "{model} σt={sigma_t} σn={sigma_n} channel {c}: {} ± {} vs closed form {expect}",
+                mean[c],
+                se[c]
+            );
+        }
+    }
+    // Without a null density a σt = 0 medium has no tentative collisions, hence no emission:
+    // the reason `sigma_n` exists (documented, not an error).
+}
+
 #[test]
 fn white_furnace_with_the_camera_inside_the_medium() {
     // The sensor's `medium` names the medium it sits in; the path starts inside it.

@@ -92,13 +92,14 @@ pub fn volpath_li(
                 wl,
                 &inst.medium,
                 |p, mp, sigma_maj, t_maj, rng| {
-                    // Emission at every tentative collision (pbrt-v4): σa·Le weighted by 1/σ_maj.
+                    // Emission at every tentative collision (pbrt-v4): the source term j
+                    // (σa·Le, or Le for EmissionModel::Source) weighted by 1/σ_maj.
                     if depth < max_depth && !mp.le.is_zero() {
                         let pdf = sigma_maj[0] * t_maj[0];
                         let betap = beta * t_maj / pdf;
                         let r_e = r_u * sigma_maj * t_maj / pdf;
                         if !r_e.is_zero() {
-                            l += betap * mp.sigma_a.clamp_zero() * mp.le / r_e.average();
+                            l += betap * inst.emission_model.source_term(mp) / r_e.average();
                         }
                     }
                     // Real or null collision, with probabilities σt/σ_maj and σn/σ_maj at the

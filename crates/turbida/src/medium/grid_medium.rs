@@ -132,6 +132,9 @@ pub struct GridMediumDesc {
     pub bounds: Bounds3,
     /// Resolution of the majorant grid.
     pub majorant_res: [usize; 3],
+    /// Extra null density added to the majorant inside the medium (1/scene-unit; Mitsuba PR
+    /// 678 `sigma_n`): tentative collisions where σt has none, for emission there.
+    pub sigma_n: f32,
 }
 
 impl GridMediumDesc {
@@ -148,6 +151,7 @@ impl GridMediumDesc {
             render_from_medium: Transform::IDENTITY,
             bounds: Bounds3::new(Vec3::ZERO, Vec3::ONE),
             majorant_res: DEFAULT_MAJORANT_RES,
+            sigma_n: 0.0,
         }
     }
 }
@@ -164,6 +168,7 @@ impl GridMedium {
     /// Validates `desc` and builds the majorant grid.
     pub fn new(desc: GridMediumDesc) -> Result<Self, String> {
         validate_non_negative("grid medium scale", desc.scale)?;
+        validate_non_negative("grid medium sigma_n", desc.sigma_n)?;
         if !super::majorant::has_positive_extent(&desc.bounds) {
             return Err(format!(
                 "grid medium bounds: expected a box of positive extent, got {:?}",
@@ -300,8 +305,9 @@ impl GridMedium {
         let b = self.desc.bounds;
         let ray_u = Ray::new(self.to_unit(ray_m.o), ray_m.d / b.diagonal());
         let dda = self.majorant.dda(&ray_u, t_max, unit);
+        let sigma_n = SampledSpectrum::splat(self.desc.sigma_n * ray.d.length());
         if self.desc.outside == OutsideBounds::Vacuum {
-            return MajorantIter::Dda(dda);
+            return MajorantIter::dda(dda).with_null_density(sigma_n);
         }
         let (t0, t1) = dda.dda_range();
         let inside = t0 < t1;
@@ -332,6 +338,6 @@ impl GridMedium {
         // Pad by a relative 1e-5: the interpolation weights along the ray differ by ulps.
         let exact = self.sigma_t_at(u_star, wl) * ray.d.length() * (1.0 + 1e-5);
         let tail = [seg(t_far, t_const, global), seg(t_const, t_max, exact)];
-        MajorantIter::Dda(dda.with_outside(head, tail))
+        MajorantIter::dda(dda.with_outside(head, tail)).with_null_density(sigma_n)
     }
 }

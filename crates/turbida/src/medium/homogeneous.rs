@@ -31,6 +31,8 @@ pub struct HomogeneousMedium {
     coefficients: Coefficients,
     scale: f32,
     le: Option<Spectrum>,
+    /// Extra null density added to the majorant (1/scene-unit).
+    sigma_n: f32,
 }
 
 impl HomogeneousMedium {
@@ -48,6 +50,7 @@ impl HomogeneousMedium {
             coefficients,
             scale,
             le: None,
+            sigma_n: 0.0,
         })
     }
     /// From extinction and albedo times `scale` (Mitsuba: σt = `scale·sigma_t`, σs = albedo·σt).
@@ -71,12 +74,20 @@ impl HomogeneousMedium {
             coefficients,
             scale,
             le: None,
+            sigma_n: 0.0,
         })
     }
     /// The same medium emitting radiance `le` everywhere (source term σa·Le).
     pub fn with_emission(mut self, le: Spectrum) -> Result<Self, String> {
         validate_spectrum("homogeneous medium emission Le", &le)?;
         self.le = Some(le);
+        Ok(self)
+    }
+    /// The same medium with the majorant raised by a null density `sigma_n` (1/scene-unit):
+    /// tentative collisions where σt alone has none (Mitsuba PR 678 `sigma_n`).
+    pub fn with_null_density(mut self, sigma_n: f32) -> Result<Self, String> {
+        validate_non_negative("homogeneous medium sigma_n", sigma_n)?;
+        self.sigma_n = sigma_n;
         Ok(self)
     }
     /// Whether Le is non-zero.
@@ -112,15 +123,18 @@ impl HomogeneousMedium {
             le,
         }
     }
-    /// One segment `[0, t_max]` with `σ_maj` = σt (scaled by |d| so it is per unit of t).
+    /// One segment `[0, t_max]` with `σ_maj` = σt + `sigma_n` (scaled by |d| so it is per unit
+    /// of t).
     #[must_use]
     pub fn majorants(&self, ray: &Ray, t_max: f32, wl: &SampledWavelengths) -> MajorantIter<'_> {
         let (sigma_a, sigma_s) = self.coefficients(wl);
-        let sigma_maj = (sigma_a + sigma_s) * ray.d.length();
-        MajorantIter::Homogeneous(Some(MajorantSegment {
+        let len = ray.d.length();
+        let sigma_maj = (sigma_a + sigma_s) * len;
+        MajorantIter::homogeneous(Some(MajorantSegment {
             t_min: 0.0,
             t_max,
             sigma_maj,
         }))
+        .with_null_density(SampledSpectrum::splat(self.sigma_n * len))
     }
 }

@@ -13,11 +13,12 @@
 //! each [`Medium`] with a `PhaseFunction`.
 //!
 //! **Emission convention** (pbrt-v4, `VolPathIntegrator::Li`): [`MediumProperties::le`] is the
-//! emitted *radiance* Le, and the source term of the RTE is σa·Le. An integrator using
-//! [`crate::tracking::sample_t_maj`] adds `beta · sigma_a · le / sigma_maj[0]` (times its MIS
-//! weight) at *every tentative collision*, real or null. A medium with σa = 0 therefore emits
-//! nothing. (Mitsuba PR 678's `volumelight` adds Le without σa; an importer of those scenes has
-//! to set Le' = Le/σa or treat them separately.)
+//! emitted *radiance* Le, and the source term j of the RTE is σa·Le by default
+//! ([`EmissionModel::Absorption`]), or Le itself ([`EmissionModel::Source`], Mitsuba PR 678's
+//! `volumelight`). An integrator using [`crate::tracking::sample_t_maj`] adds
+//! `beta · j / sigma_maj[0]` (times its MIS weight) at *every tentative collision*, real or
+//! null, so emission needs σ_maj > 0 wherever j > 0: a medium may raise its majorant by an
+//! extra null density `sigma_n` ([`MajorantIter::with_null_density`]) for that.
 //!
 //! Variants: [`HomogeneousMedium`] (one segment per ray), [`GridMedium`] (dense voxel grids,
 //! Mitsuba's `heterogeneous` + `gridvolume`, pbrt's `uniformgrid`/`rgbgrid`) and
@@ -60,7 +61,8 @@ pub struct MediumProperties {
     pub sigma_a: SampledSpectrum,
     /// Scattering coefficient σs (1/scene-unit).
     pub sigma_s: SampledSpectrum,
-    /// Emitted radiance Le; the RTE source term is σa·Le (pbrt-v4), see the module docs.
+    /// Emitted radiance Le; the RTE source term is σa·Le (pbrt-v4) or Le itself, by the
+    /// medium's [`EmissionModel`], see the module docs.
     pub le: SampledSpectrum,
 }
 
@@ -83,9 +85,18 @@ pub struct MajorantSegment {
     pub sigma_maj: SampledSpectrum,
 }
 
-/// The majorant segments along one ray, in order (pbrt-v4 `RayMajorantIterator`).
+/// The majorant segments along one ray, in order (pbrt-v4 `RayMajorantIterator`), each raised
+/// by the medium's extra null density `sigma_n` (Mitsuba PR 678; zero by default).
 #[derive(Clone, Debug)]
-pub enum MajorantIter<'a> {
+pub struct MajorantIter<'a> {
+    source: MajorantSource<'a>,
+    /// Added to every segment's majorant (per unit of t).
+    sigma_n: SampledSpectrum,
+}
+
+/// Where the segments of a [`MajorantIter`] come from.
+#[derive(Clone, Debug)]
+enum MajorantSource<'a> {
     /// At most one segment: a homogeneous medium, or `None` for a ray that misses a medium's
     /// bounds.
     Homogeneous(Option<MajorantSegment>),
@@ -93,12 +104,64 @@ pub enum MajorantIter<'a> {
     Dda(DdaIter<'a>),
 }
 
+impl<'a> MajorantIter<'a> {
+    /// At most one segment.
+    #[must_use]
+    pub fn homogeneous(segment: Option<MajorantSegment>) -> Self {
+        Self {
+            source: MajorantSource::Homogeneous(segment),
+            sigma_n: SampledSpectrum::ZERO,
+        }
+    }
+    /// The cells of a majorant grid.
+    #[must_use]
+    pub fn dda(it: DdaIter<'a>) -> Self {
+        Self {
+            source: MajorantSource::Dda(it),
+            sigma_n: SampledSpectrum::ZERO,
+        }
+    }
+    /// Every segment's majorant raised by `sigma_n` (per unit of t): extra null collisions,
+    /// which an emissive medium of zero extinction needs to have its emission estimated at all.
+    #[must_use]
+    pub fn with_null_density(mut self, sigma_n: SampledSpectrum) -> Self {
+        self.sigma_n = sigma_n;
+        self
+    }
+}
+
 impl Iterator for MajorantIter<'_> {
     type Item = MajorantSegment;
     fn next(&mut self) -> Option<MajorantSegment> {
+        let mut seg = match &mut self.source {
+            MajorantSource::Homogeneous(seg) => seg.take(),
+            MajorantSource::Dda(it) => it.next(),
+        }?;
+        seg.sigma_maj += self.sigma_n;
+        Some(seg)
+    }
+}
+
+/// How a medium's emitted radiance [`MediumProperties::le`] enters the RTE.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Default)]
+pub enum EmissionModel {
+    /// Source term σa·Le: Le is the radiance of matter in thermal equilibrium (Kirchhoff's
+    /// law; pbrt-v4 `VolPathIntegrator`). A medium with σa = 0 emits nothing.
+    #[default]
+    Absorption,
+    /// Source term Le itself, an emission coefficient (radiance per unit length), whatever
+    /// σa is: Mitsuba PR 678's `volumelight` (a σt = 0 sphere of Le = 1 and radius r shows
+    /// 2·√(r² − ρ²) at distance ρ from its centre).
+    Source,
+}
+
+impl EmissionModel {
+    /// The RTE source term at a point with coefficients `mp`.
+    #[must_use]
+    pub fn source_term(self, mp: &MediumProperties) -> SampledSpectrum {
         match self {
-            Self::Homogeneous(seg) => seg.take(),
-            Self::Dda(it) => it.next(),
+            Self::Absorption => mp.sigma_a.clamp_zero() * mp.le,
+            Self::Source => mp.le,
         }
     }
 }

@@ -149,6 +149,6 @@ impl ProceduralMedium {
         );
         let unit =
             self.scale * (self.sigma_a.sample(wl) + self.sigma_s.sample(wl)) * ray.d.length();
-        MajorantIter::Dda(self.majorant.dda(&ray_m, t_max, unit))
+        MajorantIter::dda(self.majorant.dda(&ray_m, t_max, unit))
     }
 }

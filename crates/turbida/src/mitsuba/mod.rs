@@ -96,8 +96,9 @@ const STRUCTURAL: &[&str] = &["scene", "path", "default", "include", "ref"];
 /// Plugin types whose `filename` is resolved through the search path.
 const FILE_TYPES: &[&str] = &["obj", "ply", "bitmap", "envmap", "gridvolume"];
 
-/// Names that only exist in the unmerged emissive-media branch (mitsuba3 PR #678).
-const PR17_NAMES: &[&str] = &["volumelight", "sigma_n", "medium_sampling_mode"];
+/// The emitter of the unmerged emissive-media branch (mitsuba3 PR #678, mitsuba-data PR 17):
+/// only valid nested in a shape, where it makes the shape's interior medium emit.
+const VOLUME_LIGHT: &str = "volumelight";
 
 /// Load a Mitsuba 3 XML scene file. `defines` are Mitsuba's `-D name=value` parameters; they
 /// override the file's `<default>` values.
@@ -221,11 +222,10 @@ fn all_tags() -> impl Iterator<Item = &'static str> {
         .chain(STRUCTURAL.iter().copied())
 }
 
-fn pr17_message(what: &str) -> String {
-    format!(
-        "\"{what}\" belongs to the emissive-media extension of the unmerged mitsuba3 PR #678 \
-         (mitsuba-data PR 17), which turbida's Mitsuba importer does not support yet"
-    )
+fn volume_light_placement_message() -> String {
+    "a \"volumelight\" emitter (mitsuba3 PR #678) must be nested in a <shape> that has an \
+     interior medium, which it makes emit"
+        .into()
 }
 
 /// The key under which an unnamed nested element (or a `<ref>` to one) is stored.
@@ -538,8 +538,8 @@ impl Parser {
         let ty = self.req_attr(src, node, "type")?;
         let (_, types) = category(tag).expect("plugin tags have a category");
         if !types.contains(&ty.as_str()) {
-            if PR17_NAMES.contains(&ty.as_str()) {
-                return Err(Self::err(src, node, pr17_message(&ty)));
+            if ty == VOLUME_LIGHT {
+                return Err(Self::err(src, node, volume_light_placement_message()));
             }
             let hint = closest(&ty, types.iter().copied())
                 .map(|c| format!(" (did you mean \"{c}\"?)"))
@@ -556,10 +556,20 @@ impl Parser {
         let mut obj = Map::new();
         obj.insert("type".into(), Value::String(ty.clone()));
         let mut lines: HashMap<String, Node<'_, '_>> = HashMap::new();
+        let mut volume_light: Option<(Value, Node<'_, '_>)> = None;
         for child in node.children().filter(Node::is_element) {
             let ctag = child.tag_name().name();
             let (key, value) = if ctag == "default" {
                 self.default(src, child)?;
+                continue;
+            } else if tag == "shape"
+                && ctag == "emitter"
+                && self.attr(src, child, "type")?.as_deref() == Some(VOLUME_LIGHT)
+            {
+                if volume_light.is_some() {
+                    return Err(Self::err(src, child, "a shape has at most one volumelight"));
+                }
+                volume_light = Some((self.volume_light(src, child)?, child));
                 continue;
             } else if PROPERTIES.contains(&ctag) {
                 self.property(src, child, ctag)?
@@ -570,9 +580,6 @@ impl Parser {
                     Some(n) => n,
                     None => default_key(ctag, tag).map_err(|m| Self::err(src, child, m))?,
                 };
-                if PR17_NAMES.contains(&key.as_str()) {
-                    return Err(Self::err(src, child, pr17_message(&key)));
-                }
                 (key, self.plugin(src, child, ctag)?)
             } else if matches!(ctag, "path" | "include" | "scene") {
                 return Err(Self::err(
@@ -583,9 +590,6 @@ impl Parser {
             } else {
                 return Err(Self::unknown_tag(src, child));
             };
-            if PR17_NAMES.contains(&key.as_str()) {
-                return Err(Self::err(src, child, pr17_message(&key)));
-            }
             if let Some(first) = lines.get(&key) {
                 let line = first.document().text_pos_at(first.range().start).row;
                 return Err(Self::err(
@@ -596,6 +600,9 @@ impl Parser {
             }
             lines.insert(key.clone(), child);
             obj.insert(key, value);
+        }
+        if let Some((radiance, at)) = volume_light {
+            self.attach_volume_light(src, at, &mut obj, radiance)?;
         }
         if FILE_TYPES.contains(&ty.as_str())
             && let Some(Value::String(name)) = obj.get("filename")
@@ -612,6 +619,102 @@ impl Parser {
         let value = Value::Object(obj);
         Self::validate(src, node, tag, &ty, &value, &lines)?;
         Ok(value)
+    }
+
+    /// A `volumelight` (mitsuba3 PR #678): its `radiance` (rgb, spectrum, float or a volume).
+    /// It has no placement of its own: it inherits its shape's, and grids keep their own.
+    fn volume_light(&mut self, src: &Src, node: Node<'_, '_>) -> Result<Value> {
+        Self::check_attrs(src, node, &["type", "id", "name"])?;
+        let mut radiance = None;
+        for child in node.children().filter(Node::is_element) {
+            let ctag = child.tag_name().name();
+            let (key, value) = if ctag == "volume" {
+                let key = self.req_attr(src, child, "name")?;
+                (key, self.plugin(src, child, "volume")?)
+            } else if matches!(ctag, "rgb" | "spectrum" | "float") {
+                self.property(src, child, ctag)?
+            } else if ctag == "transform" {
+                return Err(Self::err(
+                    src,
+                    child,
+                    "a volumelight takes no to_world: it inherits its shape's placement",
+                ));
+            } else {
+                return Err(Self::unknown_tag(src, child));
+            };
+            if key != "radiance" {
+                return Err(Self::err(
+                    src,
+                    child,
+                    format!(
+                        "emitter \"volumelight\": unknown parameter \"{key}\"; expected \"radiance\""
+                    ),
+                ));
+            }
+            if radiance.replace(value).is_some() {
+                return Err(Self::err(
+                    src,
+                    child,
+                    "\"radiance\" is set twice in this volumelight",
+                ));
+            }
+        }
+        radiance.ok_or_else(|| Self::err(src, node, "emitter \"volumelight\" needs a \"radiance\""))
+    }
+
+    /// Make the interior medium of `shape` (inline, or a top-level one it refers to) emit
+    /// `radiance` with the source-term emission model of PR #678 (Le added without σa).
+    fn attach_volume_light(
+        &mut self,
+        src: &Src,
+        at: Node<'_, '_>,
+        shape: &mut Map<String, Value>,
+        radiance: Value,
+    ) -> Result<()> {
+        let medium = match shape.get_mut("interior") {
+            Some(Value::Object(m)) if m.get("type").and_then(Value::as_str) == Some("ref") => {
+                let id = m
+                    .get("id")
+                    .and_then(Value::as_str)
+                    .unwrap_or_default()
+                    .to_owned();
+                match self.objects.get_mut(&id) {
+                    Some(Value::Object(top)) => top,
+                    _ => {
+                        return Err(Self::err(
+                            src,
+                            at,
+                            format!(
+                                "the volumelight's interior medium \"{id}\" must be defined before \
+                                 the shape"
+                            ),
+                        ));
+                    }
+                }
+            }
+            Some(Value::Object(inline)) => inline,
+            _ => return Err(Self::err(src, at, volume_light_placement_message())),
+        };
+        if medium.contains_key("radiance") {
+            return Err(Self::err(
+                src,
+                at,
+                "the shape's interior medium already emits (one volumelight per medium)",
+            ));
+        }
+        // Mitsuba's `gridvolume` upsamples RGB data without regard to its role, so a radiance
+        // grid is a plain unbounded spectrum; an rgb radiance is an emitter colour (× D65).
+        // Measured on the PR 17 references: D65 on the grid shifts the image mean by (0.85,
+        // 1.06, 1.10) in RGB, the ratio of equal-energy to D65 white.
+        let mut radiance = radiance;
+        if let Value::Object(v) = &mut radiance
+            && v.get("type").and_then(Value::as_str) == Some("gridvolume")
+        {
+            v.insert("upsampling".into(), Value::String("unbounded".into()));
+        }
+        medium.insert("radiance".into(), radiance);
+        medium.insert("emission_model".into(), Value::String("source".into()));
+        Ok(())
     }
 
     /// Deserialise one element's object; report serde's complaint at the offending child's

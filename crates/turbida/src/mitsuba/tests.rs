@@ -263,17 +263,47 @@ fn error_unknown_ref_and_wrong_kind() {
 }
 
 #[test]
-fn error_pr17_features_are_named() {
-    let xml = "<scene version=\"2.0.0\">\n  <medium id=\"m\" type=\"heterogeneous\">\n    <string name=\"medium_sampling_mode\" value=\"analogue\"/>\n  </medium>\n</scene>";
+fn pr17_volumelight_makes_the_interior_medium_emit() {
+    // mitsuba3 PR #678: a volumelight in a shape sets its interior medium's radiance, with the
+    // source-term model (Le without σa); sigma_n and medium_sampling_mode are medium keys.
+    let xml = "<scene version=\"2.0.0\">\n  <medium id=\"m\" type=\"heterogeneous\">\n    <float name=\"sigma_n\" value=\"2\"/>\n    <string name=\"medium_sampling_mode\" value=\"analogue\"/>\n  </medium>\n  <shape type=\"sphere\">\n    <bsdf type=\"null\"/>\n    <ref id=\"m\" name=\"interior\"/>\n    <emitter type=\"volumelight\">\n      <rgb name=\"radiance\" value=\"2, 0, 5\"/>\n    </emitter>\n  </shape>\n</scene>";
+    let desc = parse(xml, &[]).expect("PR 17 scene parses");
+    let json = desc.to_json_value();
+    let m = &json["m"];
+    assert_eq!(m["emission_model"], "source", "{m}");
+    assert_eq!(m["radiance"], serde_json::json!([2.0, 0.0, 5.0]), "{m}");
+    assert_eq!(m["sigma_n"], 2.0, "{m}");
+    assert_eq!(m["medium_sampling_mode"], "analogue", "{m}");
+    let shape = json
+        .as_object()
+        .unwrap()
+        .values()
+        .find(|v| v["type"] == "sphere")
+        .unwrap();
+    assert!(shape.get("emitter").is_none(), "{shape}");
+}
+
+#[test]
+fn error_volumelight_placement_is_named() {
+    let xml = "<scene version=\"2.0.0\">\n  <shape type=\"sphere\">\n    <emitter type=\"volumelight\">\n      <rgb name=\"radiance\" value=\"1\"/>\n    </emitter>\n  </shape>\n</scene>";
     let (e, line) = error_of(xml, &[]);
     assert_eq!(line, Some(3), "{e}");
     assert!(
-        e.contains("medium_sampling_mode") && e.contains("PR #678"),
+        e.contains("volumelight") && e.contains("interior medium"),
         "{e}"
     );
-    let xml = "<scene version=\"2.0.0\">\n  <shape type=\"sphere\">\n    <emitter type=\"volumelight\"/>\n  </shape>\n</scene>";
-    let (e, _) = error_of(xml, &[]);
-    assert!(e.contains("volumelight"), "{e}");
+    let xml = "<scene version=\"2.0.0\">\n  <emitter type=\"volumelight\"/>\n</scene>";
+    let (e, line) = error_of(xml, &[]);
+    assert_eq!(line, Some(2), "{e}");
+    assert!(e.contains("must be nested in a <shape>"), "{e}");
+    let xml = "<scene version=\"2.0.0\">\n  <medium id=\"m\" type=\"homogeneous\"/>\n  <shape type=\"sphere\">\n    <ref id=\"m\" name=\"interior\"/>\n    <emitter type=\"volumelight\">\n      <rgb name=\"radiance\" value=\"1\"/>\n      <transform name=\"to_world\"><scale value=\"2\"/></transform>\n    </emitter>\n  </shape>\n</scene>";
+    let (e, line) = error_of(xml, &[]);
+    assert_eq!(line, Some(7), "{e}");
+    assert!(e.contains("to_world"), "{e}");
+    let xml = "<scene version=\"2.0.0\">\n  <medium id=\"m\" type=\"homogeneous\">\n    <string name=\"medium_sampling_mode\" value=\"analog\"/>\n  </medium>\n</scene>";
+    let (e, line) = error_of(xml, &[]);
+    assert_eq!(line, Some(3), "{e}");
+    assert!(e.contains("analogue"), "{e}");
 }
 
 #[test]
@@ -502,28 +532,29 @@ fn mitsuba_media_scene_details() {
 }
 
 #[test]
-fn pr17_emissive_scenes_fail_clearly() {
+fn pr17_emissive_scenes_load_with_source_emission() {
     let Some(peer) = peer_dir() else { return };
     let dir = peer.join("pr17-emissive/tests/scenes/participating_media");
     if !dir.is_dir() {
         eprintln!("SKIP: no pr17-emissive folder in {}", peer.display());
         return;
     }
-    for name in [
-        "test_hetero_sigmat_albedo_emissive_volpath",
-        "test_homo_emissive_sphere_volpath",
-        "test_homo_emitter_inside_emissive_medium_volpath",
+    for (name, media) in [
+        (
+            "test_hetero_sigmat_albedo_emissive_volpath",
+            &["medium1"][..],
+        ),
+        ("test_homo_emissive_sphere_volpath", &["medium1"][..]),
+        (
+            "test_homo_emitter_inside_emissive_medium_volpath",
+            &["medium2"][..],
+        ),
     ] {
-        let e = load_peer(&dir.join(format!("{name}.xml")))
-            .unwrap_err()
-            .to_string();
-        assert!(
-            ["volumelight", "sigma_n", "medium_sampling_mode"]
-                .iter()
-                .any(|w| e.contains(w))
-                && e.contains("PR #678")
-                && e.contains(&format!("{name}.xml:")),
-            "{name}: {e}"
-        );
+        let v = load_peer(&dir.join(format!("{name}.xml")))
+            .unwrap_or_else(|e| panic!("{name}: {e}"))
+            .to_json_value();
+        for m in media {
+            assert_eq!(v[m]["emission_model"], "source", "{name}: {}", v[m]);
+        }
     }
 }

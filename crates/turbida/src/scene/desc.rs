@@ -284,6 +284,28 @@ pub enum PluginDesc {
     Rayleigh(EmptyDesc),
 }
 
+/// How a medium's `radiance` enters the RTE (`crate::medium::EmissionModel`).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum EmissionModelDesc {
+    /// Source term σa·Le (pbrt-v4).
+    Absorption,
+    /// Source term Le (Mitsuba PR 678 `volumelight`).
+    Source,
+}
+
+/// Mitsuba PR 678's `medium_sampling_mode` (accepted, no effect on the expected image).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum SamplingModeDesc {
+    /// Real/null events by the hero wavelength's σt.
+    Analogue,
+    /// By the mean over wavelengths.
+    Mean,
+    /// By the maximum over wavelengths.
+    Maximum,
+}
+
 /// `homogeneous` medium (Mitsuba: σt = scale·sigma_t, σs = albedo·σt).
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
@@ -303,6 +325,18 @@ pub struct HomogeneousDesc {
     /// Emitted radiance (default none).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub radiance: Option<SpectrumValue>,
+    /// How `radiance` enters the RTE: `"absorption"` (default, source term σa·Le, pbrt-v4) or
+    /// `"source"` (source term Le itself, Mitsuba PR 678 `volumelight`).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub emission_model: Option<EmissionModelDesc>,
+    /// Extra null density added to the majorant (a number, or a `constvolume`): tentative
+    /// collisions where σt has none, which emission in a σt = 0 region needs (Mitsuba PR 678).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub sigma_n: Option<SpectrumValue>,
+    /// Mitsuba PR 678 option (`analogue`, `mean`, `maximum`; accepted: all three have the same
+    /// expected image, and turbida samples the hero wavelength with spectral MIS).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub medium_sampling_mode: Option<SamplingModeDesc>,
     /// Mitsuba option (accepted; turbida always tracks all wavelengths with spectral MIS).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub has_spectral_extinction: Option<bool>,
@@ -330,6 +364,18 @@ pub struct HeterogeneousDesc {
     /// Emitted radiance volume (default none).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub radiance: Option<SpectrumValue>,
+    /// How `radiance` enters the RTE: `"absorption"` (default, source term σa·Le, pbrt-v4) or
+    /// `"source"` (source term Le itself, Mitsuba PR 678 `volumelight`).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub emission_model: Option<EmissionModelDesc>,
+    /// Extra null density added to the majorant (a number, or a `constvolume`): tentative
+    /// collisions where σt has none, which emission in a σt = 0 region needs (Mitsuba PR 678).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub sigma_n: Option<SpectrumValue>,
+    /// Mitsuba PR 678 option (`analogue`, `mean`, `maximum`; accepted: all three have the same
+    /// expected image, and turbida samples the hero wavelength with spectral MIS).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub medium_sampling_mode: Option<SamplingModeDesc>,
     /// Mitsuba option (accepted).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub has_spectral_extinction: Option<bool>,
@@ -374,6 +420,9 @@ pub struct ProceduralDesc {
     /// Emitted radiance (default none).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub radiance: Option<SpectrumValue>,
+    /// How `radiance` enters the RTE: `"absorption"` (default, σa·Le) or `"source"` (Le).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub emission_model: Option<EmissionModelDesc>,
 }
 
 /// Density functions of a `procedural` medium.
@@ -469,9 +518,25 @@ pub struct GridVolumeDesc {
     /// Use values as stored (no spectral upsampling of 3-channel data).
     #[serde(default = "d_false")]
     pub raw: bool,
+    /// How a 3-channel radiance grid becomes spectra (Jakob & Hanika 2019): `"illuminant"`
+    /// (default: the RGB under D65 white, like every RGB emitter) or `"unbounded"` (the plain
+    /// sigmoid spectrum, as Mitsuba's `gridvolume` upsamples any grid, e.g. the radiance grid
+    /// of a PR 678 `volumelight`). Only for `radiance` grids.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub upsampling: Option<UpsamplingDesc>,
     /// Grid-to-world.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub to_world: Option<TransformDesc>,
+}
+
+/// Spectral upsampling of RGB grid data.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum UpsamplingDesc {
+    /// Emission: RGB relative to D65 white (`RgbKind::Illuminant`).
+    Illuminant,
+    /// The scaled sigmoid spectrum alone (`RgbKind::Unbounded`).
+    Unbounded,
 }
 
 /// `constvolume`.

@@ -2,13 +2,15 @@
 
 use super::build::BuildContext;
 use super::convert::{spectrum, transform};
-use super::desc::{GridVolumeDesc, PluginDesc, SpectrumValue, TransformDesc};
+use super::desc::{
+    EmissionModelDesc, GridVolumeDesc, PluginDesc, SpectrumValue, TransformDesc, UpsamplingDesc,
+};
 use super::runtime::MediumInstance;
 use crate::math::Bounds3;
 use crate::math::Vec3;
 use crate::medium::{
-    Emission, Filter, GridAlbedo, GridMedium, GridMediumDesc, GridSigmaT, HomogeneousMedium,
-    Medium, RgbGrid, VoxelGrid, read_vol,
+    Emission, EmissionModel, Filter, GridAlbedo, GridMedium, GridMediumDesc, GridSigmaT,
+    HomogeneousMedium, Medium, RgbGrid, VoxelGrid, read_vol,
 };
 use crate::phase::{HenyeyGreenstein, PhaseFunction};
 use crate::spectrum::{RgbKind, Spectrum};
@@ -86,6 +88,35 @@ fn check_scale(cx: &dyn BuildContext, el: &str, scale: f32) -> R<()> {
     }
 }
 
+fn emission_model(d: Option<EmissionModelDesc>) -> EmissionModel {
+    match d {
+        None | Some(EmissionModelDesc::Absorption) => EmissionModel::Absorption,
+        Some(EmissionModelDesc::Source) => EmissionModel::Source,
+    }
+}
+
+/// `sigma_n`: a number or a `constvolume` (its value, taken as constant over the medium).
+fn null_density(cx: &dyn BuildContext, el: &str, v: Option<&SpectrumValue>) -> R<f32> {
+    let Some(v) = v else { return Ok(0.0) };
+    let key = format!("{el}.sigma_n");
+    let s = match volume(cx, &key, v, RgbKind::Unbounded)? {
+        Volume::Constant(s) | Volume::Placed(s, _) => s,
+        Volume::Grid(_) => {
+            return Err(cx.error(
+                &key,
+                "expected a number or a constvolume; a sigma_n grid is not supported".into(),
+            ));
+        }
+    };
+    match s {
+        Spectrum::Constant(v) if v.is_finite() && v >= 0.0 => Ok(v),
+        _ => Err(cx.error(
+            &key,
+            "expected one finite number >= 0 (1/scene unit)".into(),
+        )),
+    }
+}
+
 /// Build a medium from its description.
 pub(super) fn medium(cx: &dyn BuildContext, el: &str, p: &PluginDesc) -> R<MediumInstance> {
     match p {
@@ -95,7 +126,9 @@ pub(super) fn medium(cx: &dyn BuildContext, el: &str, p: &PluginDesc) -> R<Mediu
                 .map_err(|m| cx.error(&format!("{el}.sigma_t"), m))?;
             let albedo = spectrum(&d.albedo, RgbKind::Albedo)
                 .map_err(|m| cx.error(&format!("{el}.albedo"), m))?;
+            let sigma_n = null_density(cx, el, d.sigma_n.as_ref())?;
             let mut m = HomogeneousMedium::from_sigma_t_albedo(sigma_t, albedo, d.scale)
+                .and_then(|m| m.with_null_density(sigma_n))
                 .map_err(|m| cx.error(el, m))?;
             if let Some(le) = &d.radiance {
                 let le = spectrum(le, RgbKind::Illuminant)
@@ -107,6 +140,7 @@ pub(super) fn medium(cx: &dyn BuildContext, el: &str, p: &PluginDesc) -> R<Mediu
             Ok(MediumInstance {
                 medium: Medium::Homogeneous(m),
                 phase: phase(cx, el, d.phase.as_deref())?,
+                emission_model: emission_model(d.emission_model),
             })
         }
         PluginDesc::Heterogeneous(d) => {
@@ -142,7 +176,9 @@ pub(super) fn medium(cx: &dyn BuildContext, el: &str, p: &PluginDesc) -> R<Mediu
                         "a radiance grid needs a placed sigma_t (a gridvolume or a constvolume with to_world)".into(),
                     ));
                 }
+                let sigma_n = null_density(cx, el, d.sigma_n.as_ref())?;
                 let mut m = HomogeneousMedium::from_sigma_t_albedo(st.clone(), al.clone(), d.scale)
+                    .and_then(|m| m.with_null_density(sigma_n))
                     .map_err(|m| cx.error(el, m))?;
                 if let Some(le) = radiance.as_ref().and_then(Volume::constant) {
                     m = m
@@ -152,6 +188,7 @@ pub(super) fn medium(cx: &dyn BuildContext, el: &str, p: &PluginDesc) -> R<Mediu
                 return Ok(MediumInstance {
                     medium: Medium::Homogeneous(m),
                     phase: ph,
+                    emission_model: emission_model(d.emission_model),
                 });
             }
             let place =
@@ -204,6 +241,15 @@ pub(super) fn medium(cx: &dyn BuildContext, el: &str, p: &PluginDesc) -> R<Mediu
                     }
                 }
             }
+            let no_upsampling = |g: &GridVolumeDesc, key: &str| -> R<()> {
+                if g.upsampling.is_some() {
+                    return Err(cx.error(
+                        &format!("{el}.{key}.upsampling"),
+                        "only a radiance grid takes \"upsampling\"".into(),
+                    ));
+                }
+                Ok(())
+            };
             let load = |g: &GridVolumeDesc, key: &str| -> R<crate::medium::VolData> {
                 let path = cx.resolve_file(&format!("{el}.{key}.filename"), &g.filename)?;
                 read_vol(&path).map_err(|m| cx.error(&format!("{el}.{key}"), m))
@@ -211,6 +257,7 @@ pub(super) fn medium(cx: &dyn BuildContext, el: &str, p: &PluginDesc) -> R<Mediu
             let mut bounds = Bounds3::new(Vec3::ZERO, Vec3::ONE);
             let sigma_t = match sigma_t {
                 Volume::Grid(g) => {
+                    no_upsampling(g, "sigma_t")?;
                     let vol = load(g, "sigma_t")?;
                     if use_bbox {
                         bounds = vol.bbox;
@@ -226,6 +273,7 @@ pub(super) fn medium(cx: &dyn BuildContext, el: &str, p: &PluginDesc) -> R<Mediu
             };
             let albedo = match albedo {
                 Volume::Grid(g) => {
+                    no_upsampling(g, "albedo")?;
                     let vol = load(g, "albedo")?;
                     GridAlbedo::from_vol(&vol, &g.filename)
                         .map_err(|m| cx.error(&format!("{el}.albedo"), m))?
@@ -245,9 +293,12 @@ pub(super) fn medium(cx: &dyn BuildContext, el: &str, p: &PluginDesc) -> R<Mediu
                             format!("a radiance grid needs 3 channels, got {}", vol.channels),
                         ));
                     }
-                    let grid =
-                        RgbGrid::from_rgb(&g.filename, vol.res, &vol.data, RgbKind::Illuminant)
-                            .map_err(|m| cx.error(&format!("{el}.radiance"), m))?;
+                    let kind = match g.upsampling {
+                        None | Some(UpsamplingDesc::Illuminant) => RgbKind::Illuminant,
+                        Some(UpsamplingDesc::Unbounded) => RgbKind::Unbounded,
+                    };
+                    let grid = RgbGrid::from_rgb(&g.filename, vol.res, &vol.data, kind)
+                        .map_err(|m| cx.error(&format!("{el}.radiance"), m))?;
                     Emission::rgb_grid(grid, 1.0)
                         .map_err(|m| cx.error(&format!("{el}.radiance"), m))?
                 }
@@ -258,10 +309,12 @@ pub(super) fn medium(cx: &dyn BuildContext, el: &str, p: &PluginDesc) -> R<Mediu
             gd.filter = filter;
             gd.render_from_medium = render_from_medium;
             gd.bounds = bounds;
+            gd.sigma_n = null_density(cx, el, d.sigma_n.as_ref())?;
             let m = GridMedium::new(gd).map_err(|m| cx.error(el, m))?;
             Ok(MediumInstance {
                 medium: Medium::Grid(m),
                 phase: ph,
+                emission_model: emission_model(d.emission_model),
             })
         }
         PluginDesc::Procedural(d) => procedural(cx, el, d),
@@ -403,6 +456,7 @@ fn procedural(
     Ok(MediumInstance {
         medium: Medium::Procedural(m),
         phase: phase(cx, el, d.phase.as_deref())?,
+        emission_model: emission_model(d.emission_model),
     })
 }
 
@@ -468,5 +522,6 @@ fn bake(
     Ok(MediumInstance {
         medium: Medium::Grid(m),
         phase: phase(cx, el, d.phase.as_deref())?,
+        emission_model: emission_model(d.emission_model),
     })
 }

@@ -73,6 +73,8 @@ pub struct MediumInstance {
     pub medium: crate::medium::Medium,
     /// Phase function.
     pub phase: crate::phase::PhaseFunction,
+    /// How the medium's Le enters the RTE (σa·Le or Le).
+    pub emission_model: crate::medium::EmissionModel,
 }
 
 /// A scene ready to render.
