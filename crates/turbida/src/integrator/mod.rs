@@ -5,7 +5,7 @@ mod render;
 mod volpath;
 
 pub use path::path_li;
-pub use render::{Progress, RenderOptions, RenderOutput, render};
+pub use render::{Progress, RenderOptions, RenderOutput, render, sample_pixel};
 pub use volpath::{medium_after, volpath_li};
 
 /// Which light-transport algorithm renders the image, with its settings (all defaults in

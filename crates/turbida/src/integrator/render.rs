@@ -133,7 +133,12 @@ pub fn render(
 }
 
 /// One camera sample of pixel (x, y): XYZ of its radiance estimate.
-fn sample_pixel(scene: &Scene, x: usize, y: usize, sampler: &mut crate::sampler::Sampler) -> Vec3 {
+pub fn sample_pixel(
+    scene: &Scene,
+    x: usize,
+    y: usize,
+    sampler: &mut crate::sampler::Sampler,
+) -> Vec3 {
     // Fixed dimension order: wavelength, film position, lens.
     let wl = SampledWavelengths::sample_visible(sampler.get_1d());
     let offset = scene.film.filter.sample(sampler.get_2d());

@@ -190,7 +190,7 @@ pub fn volpath_li(
                 t_max = f32::INFINITY;
                 // Medium vertices play the same roulette as surface vertices: with absorption
                 // as a weight, it is what ends paths in a medium of albedo < 1.
-                if depth >= settings.rr_depth {
+                if depth > settings.rr_depth {
                     match russian_roulette(beta * eta_scale / r_u.average(), sampler.get_1d()) {
                         Some(q) => beta /= q,
                         None => return l,
@@ -308,7 +308,11 @@ pub fn volpath_li(
         ray = Ray::new(offset_ray_origin(hit.p, hit.ng, wi_world), wi_world);
 
         // ---- Russian roulette (Mitsuba's rule on the MIS-normalised throughput) --------------
-        if depth >= settings.rr_depth {
+        // Mitsuba's volpath starts it after `rr_depth` real events (`depth > rr_depth`, unlike
+        // its path tracer's `>=`): with the peer scenes' max_depth 6 and rr_depth 5 it never
+        // plays, and playing it at depth 5 multiplied rare caustic paths (a medium vertex,
+        // then a thin-dielectric reflection into the light) by 1/q, fireflies of 10-20 σ.
+        if depth > settings.rr_depth {
             match russian_roulette(beta * eta_scale / r_u.average(), sampler.get_1d()) {
                 Some(q) => beta /= q,
                 None => break,
