@@ -163,19 +163,25 @@ impl Aggregate {
     }
 
     /// Closest hit with t in (0, `t_max`): the shape index and the hit.
+    ///
+    /// Candidates are tested for t alone; the [`SurfaceHit`] is built once, for the closest.
     #[must_use]
     pub fn intersect(&self, ray: &Ray, t_max: f32) -> Option<(u32, SurfaceHit)> {
         let mut best = None;
         self.traverse(ray, t_max, |r, t_max| {
-            match self.shapes[r.shape as usize].intersect_primitive(r.prim, ray, t_max) {
+            match self.shapes[r.shape as usize].intersect_primitive_t(r.prim, ray, t_max) {
                 Some(h) => {
-                    best = Some((r.shape, h));
+                    best = Some((r, h));
                     (h.t, false)
                 }
                 None => (t_max, false),
             }
         });
-        best
+        let (r, h) = best?;
+        Some((
+            r.shape,
+            self.shapes[r.shape as usize].surface_hit(r.prim, ray, h),
+        ))
     }
 
     /// Whether anything is hit with t in (0, `t_max`).
@@ -184,7 +190,7 @@ impl Aggregate {
         let mut hit = false;
         self.traverse(ray, t_max, |r, t_max| {
             hit = self.shapes[r.shape as usize]
-                .intersect_primitive(r.prim, ray, t_max)
+                .intersect_primitive_t(r.prim, ray, t_max)
                 .is_some();
             (t_max, hit)
         });

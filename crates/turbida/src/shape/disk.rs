@@ -1,6 +1,6 @@
 //! Mitsuba `disk`: the unit disk in the z = 0 plane of object space, normal +z.
 
-use super::{ShapeSample, SurfaceHit, check_transform};
+use super::{PrimitiveHit, ShapeSample, SurfaceHit, check_transform};
 use crate::math::{Bounds3, PI, Ray, Transform, Vec2, Vec3};
 use crate::sampling::sample_uniform_disk_concentric;
 
@@ -67,28 +67,44 @@ impl Disk {
         (Vec2::new(r, v), self.to_world.vector(radial))
     }
 
-    /// Intersection with t in (0, `t_max`).
+    /// Intersection with t in (0, `t_max`): t and the object-space (x, y) of the hit.
     #[must_use]
-    pub fn intersect(&self, ray: &Ray, t_max: f32) -> Option<SurfaceHit> {
+    #[inline]
+    pub fn intersect_t(&self, ray: &Ray, t_max: f32) -> Option<PrimitiveHit> {
         let t = (self.o - ray.o).dot(self.n) / ray.d.dot(self.n);
         if !(t > 0.0 && t < t_max) {
             return None;
         }
-        let p = ray.at(t);
-        let local = self.to_world.inverse().point(p);
+        let local = self.to_world.inverse().point(ray.at(t));
         if local.x * local.x + local.y * local.y > 1.0 {
             return None;
         }
-        let (uv, dpdu) = self.uv_dpdu(local);
-        Some(SurfaceHit {
+        Some(PrimitiveHit {
             t,
-            p,
+            st: Vec2::new(local.x, local.y),
+        })
+    }
+
+    /// The surface hit for a [`Disk::intersect_t`] result of `ray`.
+    #[must_use]
+    pub fn surface_hit(&self, ray: &Ray, h: PrimitiveHit) -> SurfaceHit {
+        let (uv, dpdu) = self.uv_dpdu(Vec3::new(h.st.x, h.st.y, 0.0));
+        SurfaceHit {
+            t: h.t,
+            p: ray.at(h.t),
             ng: self.n,
             ns: self.n,
             uv,
             dpdu,
             prim: 0,
-        })
+        }
+    }
+
+    /// Intersection with t in (0, `t_max`).
+    #[must_use]
+    pub fn intersect(&self, ray: &Ray, t_max: f32) -> Option<SurfaceHit> {
+        let h = self.intersect_t(ray, t_max)?;
+        Some(self.surface_hit(ray, h))
     }
 
     /// Uniform point by Shirley–Chiu's concentric map (as Mitsuba's `Disk::sample_position`).

@@ -1,6 +1,6 @@
 //! Triangle meshes (Mitsuba `cube`, `obj`, `ply`), stored in render space.
 
-use super::{ShapeSample, SurfaceHit, check_transform};
+use super::{PrimitiveHit, ShapeSample, SurfaceHit, check_transform};
 use crate::math::{Bounds3, Ray, Transform, Vec2, Vec3};
 use crate::sampling::sample_uniform_triangle;
 use std::path::Path;
@@ -314,9 +314,11 @@ impl TriangleMesh {
         (p, ng, ns, uv, dpdu)
     }
 
-    /// Möller–Trumbore intersection with triangle `i` for t in (0, `t_max`).
+    /// Möller–Trumbore intersection with triangle `i` for t in (0, `t_max`): t and the
+    /// barycentrics (b1, b2).
     #[must_use]
-    pub fn intersect_triangle(&self, i: u32, ray: &Ray, t_max: f32) -> Option<SurfaceHit> {
+    #[inline]
+    pub fn intersect_triangle_t(&self, i: u32, ray: &Ray, t_max: f32) -> Option<PrimitiveHit> {
         let [p0, p1, p2] = self.corners(i);
         let (e1, e2) = (p1 - p0, p2 - p0);
         let pvec = ray.d.cross(e2);
@@ -339,16 +341,32 @@ impl TriangleMesh {
         if !(t > 0.0 && t < t_max) {
             return None;
         }
-        let (p, ng, ns, uv, dpdu) = self.surface_at(i, b1, b2);
-        Some(SurfaceHit {
+        Some(PrimitiveHit {
             t,
+            st: Vec2::new(b1, b2),
+        })
+    }
+
+    /// The surface hit of triangle `i` at a [`TriangleMesh::intersect_triangle_t`] result.
+    #[must_use]
+    pub fn surface_hit(&self, i: u32, h: PrimitiveHit) -> SurfaceHit {
+        let (p, ng, ns, uv, dpdu) = self.surface_at(i, h.st.x, h.st.y);
+        SurfaceHit {
+            t: h.t,
             p,
             ng,
             ns,
             uv,
             dpdu,
             prim: i,
-        })
+        }
+    }
+
+    /// Möller–Trumbore intersection with triangle `i` for t in (0, `t_max`).
+    #[must_use]
+    pub fn intersect_triangle(&self, i: u32, ray: &Ray, t_max: f32) -> Option<SurfaceHit> {
+        let h = self.intersect_triangle_t(i, ray, t_max)?;
+        Some(self.surface_hit(i, h))
     }
 
     /// Uniform point by area: `uc` picks the triangle from the area CDF, `u` the point.

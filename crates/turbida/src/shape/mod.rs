@@ -43,6 +43,22 @@ pub struct SurfaceHit {
     pub prim: u32,
 }
 
+/// The cheap part of a ray–primitive test: the ray parameter and the two numbers each shape
+/// needs to finish the hit later in [`Shape::surface_hit`] (barycentrics (b1, b2) for a
+/// triangle, the object-space (x, y) for a rectangle or disk, nothing for a sphere).
+///
+/// The accelerator tests many candidates per ray but keeps only the closest (and a shadow
+/// ray keeps none), so normals, uv and ∂p/∂u are built once per ray instead of once per
+/// candidate (pbrt-v4 splits `Triangle::Intersect` from `InteractionFromIntersection` for
+/// the same reason).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct PrimitiveHit {
+    /// Ray parameter of the hit.
+    pub t: f32,
+    /// Shape-specific surface coordinates of the hit (see above).
+    pub st: Vec2,
+}
+
 /// A point sampled on a shape.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct ShapeSample {
@@ -101,11 +117,30 @@ impl Shape {
     /// Intersect primitive `i` with `ray` for t in (0, `t_max`).
     #[must_use]
     pub fn intersect_primitive(&self, i: u32, ray: &Ray, t_max: f32) -> Option<SurfaceHit> {
+        let h = self.intersect_primitive_t(i, ray, t_max)?;
+        Some(self.surface_hit(i, ray, h))
+    }
+    /// The ray test alone: where `ray` hits primitive `i` for t in (0, `t_max`), without
+    /// building the [`SurfaceHit`].
+    #[must_use]
+    #[inline]
+    pub fn intersect_primitive_t(&self, i: u32, ray: &Ray, t_max: f32) -> Option<PrimitiveHit> {
         match self {
-            Self::Sphere(s) => s.intersect(ray, t_max),
-            Self::Rectangle(s) => s.intersect(ray, t_max),
-            Self::Disk(s) => s.intersect(ray, t_max),
-            Self::Mesh(s) => s.intersect_triangle(i, ray, t_max),
+            Self::Sphere(s) => s.intersect_t(ray, t_max),
+            Self::Rectangle(s) => s.intersect_t(ray, t_max),
+            Self::Disk(s) => s.intersect_t(ray, t_max),
+            Self::Mesh(s) => s.intersect_triangle_t(i, ray, t_max),
+        }
+    }
+    /// The full hit for a [`PrimitiveHit`] that [`Shape::intersect_primitive_t`] returned
+    /// for primitive `i` and the same `ray`.
+    #[must_use]
+    pub fn surface_hit(&self, i: u32, ray: &Ray, h: PrimitiveHit) -> SurfaceHit {
+        match self {
+            Self::Sphere(s) => s.surface_hit(ray, h),
+            Self::Rectangle(s) => s.surface_hit(ray, h),
+            Self::Disk(s) => s.surface_hit(ray, h),
+            Self::Mesh(s) => s.surface_hit(i, h),
         }
     }
     /// Total surface area.

@@ -1,6 +1,6 @@
 //! Mitsuba `rectangle`: [-1,1]² in the z = 0 plane of object space, normal +z.
 
-use super::{ShapeSample, SurfaceHit, check_transform};
+use super::{PrimitiveHit, ShapeSample, SurfaceHit, check_transform};
 use crate::math::{Bounds3, Ray, Transform, Vec2, Vec3};
 
 /// A rectangle (a parallelogram after an affine `to_world`); uv = (x/2 + 1/2, y/2 + 1/2)
@@ -53,28 +53,43 @@ impl Rectangle {
         self.area
     }
 
-    /// Intersection with t in (0, `t_max`).
+    /// Intersection with t in (0, `t_max`): t and the object-space (x, y) of the hit.
     #[must_use]
-    pub fn intersect(&self, ray: &Ray, t_max: f32) -> Option<SurfaceHit> {
+    #[inline]
+    pub fn intersect_t(&self, ray: &Ray, t_max: f32) -> Option<PrimitiveHit> {
         let t = (self.o - ray.o).dot(self.n) / ray.d.dot(self.n);
         if !(t > 0.0 && t < t_max) {
             return None;
         }
-        let p = ray.at(t);
-        let local = self.to_world.inverse().point(p);
+        let local = self.to_world.inverse().point(ray.at(t));
         if local.x.abs() > 1.0 || local.y.abs() > 1.0 {
             return None;
         }
-        let uv = Vec2::new(local.x * 0.5 + 0.5, local.y * 0.5 + 0.5);
-        Some(SurfaceHit {
+        Some(PrimitiveHit {
             t,
-            p,
+            st: Vec2::new(local.x, local.y),
+        })
+    }
+
+    /// The surface hit for an [`Rectangle::intersect_t`] result of `ray`.
+    #[must_use]
+    pub fn surface_hit(&self, ray: &Ray, h: PrimitiveHit) -> SurfaceHit {
+        SurfaceHit {
+            t: h.t,
+            p: ray.at(h.t),
             ng: self.n,
             ns: self.n,
-            uv,
+            uv: h.st * 0.5 + 0.5,
             dpdu: 2.0 * self.ex,
             prim: 0,
-        })
+        }
+    }
+
+    /// Intersection with t in (0, `t_max`).
+    #[must_use]
+    pub fn intersect(&self, ray: &Ray, t_max: f32) -> Option<SurfaceHit> {
+        let h = self.intersect_t(ray, t_max)?;
+        Some(self.surface_hit(ray, h))
     }
 
     /// Uniform point: object point (2u − 1, 0), uv = u.

@@ -1,6 +1,6 @@
 //! Mitsuba `sphere`: center, radius and a similarity `to_world`.
 
-use super::{ShapeSample, SurfaceHit, area_pdf_to_solid_angle, check_transform};
+use super::{PrimitiveHit, ShapeSample, SurfaceHit, area_pdf_to_solid_angle, check_transform};
 use crate::math::{
     Bounds3, Frame, Mat3, PI, Ray, Transform, Vec2, Vec3, safe_sqrt, spherical_direction,
 };
@@ -96,9 +96,10 @@ impl Sphere {
         (Vec2::new(phi / (2.0 * PI), theta / PI), dpdu)
     }
 
-    /// Closest intersection with t in (0, `t_max`).
+    /// Closest intersection with t in (0, `t_max`): t alone.
     #[must_use]
-    pub fn intersect(&self, ray: &Ray, t_max: f32) -> Option<SurfaceHit> {
+    #[inline]
+    pub fn intersect_t(&self, ray: &Ray, t_max: f32) -> Option<PrimitiveHit> {
         // Quadratic with pbrt-v4's stable discriminant (pbrt-v4 §6.8.4):
         // b² − ac = a(r − |f|)(r + |f|), f = oc − (oc·d/a) d, avoiding cancellation.
         let oc = ray.o - self.center;
@@ -124,19 +125,32 @@ impl Sphere {
         } else {
             return None;
         };
+        Some(PrimitiveHit { t, st: Vec2::ZERO })
+    }
+
+    /// The surface hit for a [`Sphere::intersect_t`] result of `ray`.
+    #[must_use]
+    pub fn surface_hit(&self, ray: &Ray, h: PrimitiveHit) -> SurfaceHit {
         // Re-project onto the surface to remove the error of ray.at(t).
-        let p = self.center + self.radius * (ray.at(t) - self.center).normalize();
+        let p = self.center + self.radius * (ray.at(h.t) - self.center).normalize();
         let ng = self.normal_at(p);
         let (uv, dpdu) = self.uv_dpdu(p);
-        Some(SurfaceHit {
-            t,
+        SurfaceHit {
+            t: h.t,
             p,
             ng,
             ns: ng,
             uv,
             dpdu,
             prim: 0,
-        })
+        }
+    }
+
+    /// Closest intersection with t in (0, `t_max`).
+    #[must_use]
+    pub fn intersect(&self, ray: &Ray, t_max: f32) -> Option<SurfaceHit> {
+        let h = self.intersect_t(ray, t_max)?;
+        Some(self.surface_hit(ray, h))
     }
 
     /// Uniform point on the sphere.
