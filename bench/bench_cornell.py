@@ -1,6 +1,7 @@
 """Benchmark: turbida vs Mitsuba 3 on scenes/cornell_box.xml (not a test).
 
     .venv/bin/python bench/bench_cornell.py [--spp 64] [--res 256] [--max-depth 8] [--ref-spp 2048]
+        [--turbida-cli]
 
 Both renderers load the same XML (res, spp and max_depth set through its <default>s), render at
 the same spp and max depth on all cores, and are timed warm: after one warm-up render (Mitsuba's
@@ -9,6 +10,10 @@ channels) is measured against a high-spp Mitsuba reference rendered once and cac
 bench/results/ (git-ignored). Printed per renderer: time, samples/s, RMSE, and the efficiency
 ratio (RMSE_m^2 * t_m) / (RMSE_t^2 * t_t): > 1 means turbida reaches a given error faster.
 The reference's own noise adds about spp/ref_spp to both RMSE^2 (reported, not subtracted).
+turbida is timed through its Python module, or with --turbida-cli through the CLI binary
+($TURBIDA_BIN or this repository's target/release/turbida), taking the render time the CLI
+prints (loading and writing excluded), as bench_media.py does. Use the CLI when the installed
+module is older than the binary.
 """
 
 from __future__ import annotations
@@ -17,6 +22,8 @@ import argparse
 import json
 import math
 import os
+import re
+import subprocess
 import sys
 import time
 from pathlib import Path
@@ -88,6 +95,31 @@ def reference(res: int, ref_spp: int, max_depth: int, variant: str) -> np.ndarra
     return img
 
 
+def turbida_bin() -> str:
+    env = os.environ.get("TURBIDA_BIN")
+    if env:
+        return env
+    for sub in ("release", "debug"):
+        p = REPO / "target" / sub / "turbida"
+        if p.is_file():
+            return str(p)
+    raise SystemExit("no turbida binary (set TURBIDA_BIN)")
+
+
+def turbida_cli_render(res: int, spp: int, max_depth: int, seed: int):
+    """Render with the CLI binary; returns (image, the render time the CLI reports)."""
+    import turbida  # only to read the EXR
+
+    out = RESULTS / "cornell_cli_render.exr"
+    cmd = [turbida_bin(), "render", str(SCENE), "-o", str(out), "--spp", str(spp), "--seed", str(seed),
+           "-D", f"res={res}", "-D", f"spp={spp}", "-D", f"max_depth={max_depth}"]
+    r = subprocess.run(cmd, capture_output=True, text=True)
+    if r.returncode != 0:
+        raise RuntimeError(f"{cmd} failed: {r.stderr[-2000:]}")
+    m = re.search(r"rendered .* in ([0-9.]+) s", r.stdout + r.stderr)
+    return np.asarray(turbida.read_image(out), dtype=np.float64)[..., :3], float(m.group(1))
+
+
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     ap.add_argument("--spp", type=int, default=64)
@@ -96,6 +128,8 @@ def main() -> None:
     ap.add_argument("--ref-spp", type=int, default=2048)
     ap.add_argument("--repeats", type=int, default=3, help="timed renders per renderer (the fastest counts)")
     ap.add_argument("--no-turbida", action="store_true", help="time Mitsuba only")
+    ap.add_argument("--turbida-cli", action="store_true",
+                    help="time the turbida CLI binary ($TURBIDA_BIN or target/release/turbida) instead of the module")
     args = ap.parse_args()
 
     variants = mitsuba_variants()
@@ -107,7 +141,15 @@ def main() -> None:
     for v in variants:
         img, dt = mitsuba_render(v, args.res, args.spp, args.max_depth, BENCH_SEED, repeats=args.repeats)
         rows[f"mitsuba {v}"] = (dt, rmse(img, ref))
-    if not args.no_turbida:
+    if not args.no_turbida and args.turbida_cli:
+        RESULTS.mkdir(parents=True, exist_ok=True)
+        turbida_cli_render(args.res, args.spp, args.max_depth, BENCH_SEED + 1000)  # warm-up (page cache)
+        dt = math.inf
+        for _ in range(args.repeats):
+            img, t = turbida_cli_render(args.res, args.spp, args.max_depth, BENCH_SEED)
+            dt = min(dt, t)
+        rows["turbida"] = (dt, rmse(img, ref))
+    elif not args.no_turbida:
         import turbida
 
         scene = turbida.load_file(SCENE, res=args.res, spp=args.spp, max_depth=args.max_depth)
@@ -119,6 +161,8 @@ def main() -> None:
             dt = min(dt, time.perf_counter() - t0)
         rows["turbida"] = (dt, rmse(img, ref))
 
+    if "turbida" in rows:
+        print(f"turbida: {'CLI ' + turbida_bin() if args.turbida_cli else 'Python module'}")
     print(f"\ncornell_box.xml {args.res}x{args.res}, {args.spp} spp, max_depth {args.max_depth}, "
           f"{os.cpu_count()} cores; reference: Mitsuba {variants[0]} {args.ref_spp} spp "
           f"(adds ~{args.spp / args.ref_spp:.1%} to RMSE^2)")
