@@ -1,7 +1,17 @@
 //! Binned-SAH bounding volume hierarchy (pbrt-v4 `BVHAggregate`, §7.3): 12 bins per split,
-//! flattened depth-first nodes, traversal ordered by the ray direction's sign.
+//! collapsed into a 4-wide tree (Dammertz et al. 2008, "Shallow Bounding Volume Hierarchies
+//! for Fast SIMD Ray Tracing of Incoherent Rays"; Wald et al. 2008, "Getting Rid of Packets")
+//! whose nodes hold their children's boxes as structure-of-arrays `Vec4`s, so one ray tests
+//! four boxes with a handful of SSE instructions, and whose traversal visits children nearest
+//! first by their entry distance.
+//!
+//! The binary tree built by SAH is kept as the build's output; [`collapse`] pulls each node's
+//! grandchildren up (largest surface area first) until it has four children. A binary BVH
+//! over small scenes is deep relative to its primitive count (the Cornell box: 43 nodes for
+//! 30 primitives, 15 box tests per ray); the wide tree tests the same boxes in a quarter of
+//! the steps.
 
-use crate::math::{Bounds3, Ray, Vec3};
+use crate::math::{Bounds3, Ray, Vec3, Vec4, gamma};
 use crate::shape::{Shape, SurfaceHit};
 use std::sync::Arc;
 
@@ -14,8 +24,12 @@ const TRAVERSAL_COST: f32 = 0.5;
 /// Past this depth splits are by median count, so depth stays below `STACK` (each median
 /// split halves the range, adding at most 32 levels).
 const MEDIAN_DEPTH: usize = 48;
-/// Traversal stack size.
-const STACK: usize = 96;
+/// Entries of the traversal stack kept in a fixed array: each wide level leaves at most 3
+/// siblings on the stack, so this covers 10 levels (a million primitives in a balanced
+/// tree); deeper trees spill to the heap. Small, because the array is zeroed per ray.
+const STACK: usize = 32;
+/// Children per node of the collapsed tree (one SSE lane each).
+const WIDTH: usize = 4;
 /// Sub-ranges at least this long are built in parallel.
 const PARALLEL_MIN: usize = 32 * 1024;
 
@@ -34,14 +48,128 @@ struct BuildPrim {
     r: PrimRef,
 }
 
-/// Flattened node (32 bytes): a leaf holds `count` primitives from `offset`; an interior
-/// node's first child follows it, its second child is at `offset`, and `axis` is its split.
+/// A node of the 4-wide tree (128 bytes, two cache lines): lane `i` is child `i`'s box and,
+/// for `count[i] > 0`, a leaf of `count[i]` primitives from `child[i]` in `refs`, else the
+/// interior node `child[i]`. Lanes at or past `n` are unused and masked off.
 #[derive(Clone, Copy, Debug)]
-struct LinearNode {
-    bounds: Bounds3,
-    offset: u32,
-    count: u16,
-    axis: u8,
+struct WideNode {
+    min_x: Vec4,
+    min_y: Vec4,
+    min_z: Vec4,
+    max_x: Vec4,
+    max_y: Vec4,
+    max_z: Vec4,
+    child: [u32; WIDTH],
+    count: [u8; WIDTH],
+    /// Bit `i` is set for a used lane `i`.
+    valid: u8,
+}
+
+/// What the traversal stack holds: a node or a leaf (as in [`WideNode`]), and the distance
+/// at which the ray enters its box (to skip it once a closer hit is known).
+#[derive(Clone, Copy, Debug, Default)]
+struct Entry {
+    child: u32,
+    count: u8,
+    t: f32,
+}
+
+/// The traversal stack: a fixed array, and a heap spill past [`STACK`] entries (only for
+/// pathologically deep trees, whose depth the build bounds only by `MEDIAN_DEPTH` + 33).
+struct Stack {
+    fixed: [Entry; STACK],
+    spill: Vec<Entry>,
+    len: usize,
+}
+
+impl Stack {
+    fn new() -> Self {
+        Self {
+            fixed: [Entry::default(); STACK],
+            spill: Vec::new(),
+            len: 0,
+        }
+    }
+    #[inline]
+    fn push(&mut self, e: Entry) {
+        if self.len < STACK {
+            self.fixed[self.len] = e;
+        } else {
+            self.spill.push(e);
+        }
+        self.len += 1;
+    }
+    #[inline]
+    fn pop(&mut self) -> Option<Entry> {
+        if self.len == 0 {
+            return None;
+        }
+        self.len -= 1;
+        if self.len < STACK {
+            Some(self.fixed[self.len])
+        } else {
+            self.spill.pop()
+        }
+    }
+}
+
+/// A ray prepared for four-wide box tests: origin and inverse direction splatted per axis.
+struct RayBoxes {
+    o: [Vec4; 3],
+    inv_d: [Vec4; 3],
+}
+
+impl RayBoxes {
+    fn new(ray: &Ray) -> Self {
+        // A zero direction component gives 1/0 = ±∞ and then 0·∞ = NaN for an origin on a
+        // slab plane; SSE min/max do not ignore NaN the way `f32::min` does, so such a
+        // component is replaced by a tiny one of the same sign (its slab then spans all t,
+        // as the exact test would say; Embree and Mitsuba do the same).
+        let inv = |d: f32| {
+            if d.abs() < 1e-30 {
+                1.0 / 1e-30f32.copysign(d)
+            } else {
+                1.0 / d
+            }
+        };
+        Self {
+            o: [
+                Vec4::splat(ray.o.x),
+                Vec4::splat(ray.o.y),
+                Vec4::splat(ray.o.z),
+            ],
+            inv_d: [
+                Vec4::splat(inv(ray.d.x)),
+                Vec4::splat(inv(ray.d.y)),
+                Vec4::splat(inv(ray.d.z)),
+            ],
+        }
+    }
+
+    /// Slab test of the four child boxes of `n` for t in [0, `t_max`] (with
+    /// [`Bounds3::intersect`]'s rounding allowance): a bit mask of the hit lanes and their
+    /// entry distances.
+    #[inline]
+    fn hit(&self, n: &WideNode, t_max: f32) -> (u32, Vec4) {
+        let tx0 = (n.min_x - self.o[0]) * self.inv_d[0];
+        let tx1 = (n.max_x - self.o[0]) * self.inv_d[0];
+        let ty0 = (n.min_y - self.o[1]) * self.inv_d[1];
+        let ty1 = (n.max_y - self.o[1]) * self.inv_d[1];
+        let tz0 = (n.min_z - self.o[2]) * self.inv_d[2];
+        let tz1 = (n.max_z - self.o[2]) * self.inv_d[2];
+        let t_near = tx0
+            .min(tx1)
+            .max(ty0.min(ty1))
+            .max(tz0.min(tz1))
+            .max(Vec4::ZERO);
+        let t_far = tx0
+            .max(tx1)
+            .min(ty0.max(ty1))
+            .min(tz0.max(tz1))
+            .min(Vec4::splat(t_max))
+            * (1.0 + 2.0 * gamma(3));
+        (t_near.cmple(t_far).bitmask() & u32::from(n.valid), t_near)
+    }
 }
 
 enum BuildNode {
@@ -52,7 +180,6 @@ enum BuildNode {
     },
     Interior {
         bounds: Bounds3,
-        axis: u8,
         children: Box<[BuildNode; 2]>,
     },
 }
@@ -62,7 +189,10 @@ enum BuildNode {
 pub struct Aggregate {
     shapes: Vec<Arc<Shape>>,
     refs: Vec<PrimRef>,
-    nodes: Vec<LinearNode>,
+    /// The 4-wide tree, root first (empty for an empty scene).
+    nodes: Vec<WideNode>,
+    /// Bounds of everything (the root's box, which no lane holds).
+    bounds: Bounds3,
 }
 
 impl Aggregate {
@@ -88,23 +218,31 @@ impl Aggregate {
             }
         }
         let mut nodes = Vec::new();
+        let mut bounds = Bounds3::EMPTY;
         if !prims.is_empty() {
             let root = build(&mut prims, 0, 0);
-            nodes.reserve(2 * prims.len() / MAX_LEAF.max(1) + 1);
-            flatten(&root, &mut nodes);
+            bounds = root.bounds();
+            // A root leaf (a single primitive, or a few coincident ones) becomes a one-lane
+            // node, so that traversal always starts at an interior node.
+            let lanes = match &root {
+                BuildNode::Leaf { .. } => vec![&root],
+                BuildNode::Interior { .. } => collapse(&root),
+            };
+            flatten(&lanes, &mut nodes);
         }
         let refs = prims.iter().map(|p| p.r).collect();
         Self {
             shapes: shapes.to_vec(),
             refs,
             nodes,
+            bounds,
         }
     }
 
     /// Bounds of everything.
     #[must_use]
     pub fn bounds(&self) -> Bounds3 {
-        self.nodes.first().map_or(Bounds3::EMPTY, |n| n.bounds)
+        self.bounds
     }
 
     /// The shapes, indexed as in [`Aggregate::intersect`]'s result.
@@ -121,44 +259,71 @@ impl Aggregate {
         mut t_max: f32,
         mut visit: impl FnMut(PrimRef, f32) -> (f32, bool),
     ) {
-        if self.nodes.is_empty() {
+        if self.nodes.is_empty() || self.bounds.intersect(ray.o, ray.d.recip(), t_max).is_none() {
             return;
         }
-        let inv_d = ray.d.recip();
-        let dir_is_neg = [inv_d.x < 0.0, inv_d.y < 0.0, inv_d.z < 0.0];
-        let mut stack = [0u32; STACK];
-        let mut sp = 0;
-        let mut current = 0usize;
+        // Entry distances are compared with the same rounding allowance as the box test.
+        let slack = 1.0 + 2.0 * gamma(3);
+        let rb = RayBoxes::new(ray);
+        let mut stack = Stack::new();
+        // The entry to visit next; the nearest hit child goes here rather than through the
+        // stack, so a node with one hit child costs no push or pop.
+        let mut next = Some(Entry {
+            child: 0,
+            count: 0,
+            t: 0.0,
+        });
         loop {
-            let node = &self.nodes[current];
-            if node.bounds.intersect(ray.o, inv_d, t_max).is_some() {
-                if node.count > 0 {
-                    let first = node.offset as usize;
-                    for r in &self.refs[first..first + node.count as usize] {
-                        let (t, stop) = visit(*r, t_max);
-                        if stop {
-                            return;
-                        }
-                        t_max = t;
-                    }
-                } else if dir_is_neg[node.axis as usize] {
-                    // Visit the far-side (second) child first when the ray goes towards −axis.
-                    stack[sp] = current as u32 + 1;
-                    sp += 1;
-                    current = node.offset as usize;
-                    continue;
-                } else {
-                    stack[sp] = node.offset;
-                    sp += 1;
-                    current += 1;
-                    continue;
-                }
-            }
-            if sp == 0 {
+            let Some(e) = next.take().or_else(|| stack.pop()) else {
                 return;
+            };
+            if e.t > t_max * slack {
+                continue;
             }
-            sp -= 1;
-            current = stack[sp] as usize;
+            if e.count > 0 {
+                let first = e.child as usize;
+                for r in &self.refs[first..first + usize::from(e.count)] {
+                    let (t, stop) = visit(*r, t_max);
+                    if stop {
+                        return;
+                    }
+                    t_max = t;
+                }
+                continue;
+            }
+            let node = &self.nodes[e.child as usize];
+            let (mut mask, t_near) = rb.hit(node, t_max);
+            let lane = |i: usize| Entry {
+                child: node.child[i],
+                count: node.count[i],
+                t: t_near[i],
+            };
+            if mask & mask.wrapping_sub(1) == 0 {
+                // No hit child, or one.
+                if mask != 0 {
+                    next = Some(lane(mask.trailing_zeros() as usize));
+                }
+                continue;
+            }
+            // Sort the hit children by decreasing entry distance (insertion into ≤ 4), push
+            // all but the nearest, and visit that one next.
+            let mut hits = [Entry::default(); WIDTH];
+            let mut n = 0;
+            while mask != 0 {
+                let new = lane(mask.trailing_zeros() as usize);
+                mask &= mask - 1;
+                let mut j = n;
+                while j > 0 && hits[j - 1].t < new.t {
+                    hits[j] = hits[j - 1];
+                    j -= 1;
+                }
+                hits[j] = new;
+                n += 1;
+            }
+            for h in &hits[..n - 1] {
+                stack.push(*h);
+            }
+            next = Some(hits[n - 1]);
         }
     }
 
@@ -285,7 +450,6 @@ fn build(prims: &mut [BuildPrim], first: usize, depth: usize) -> BuildNode {
     };
     BuildNode::Interior {
         bounds,
-        axis: axis as u8,
         children: Box::new([a, b]),
     }
 }
@@ -302,38 +466,74 @@ fn partition(prims: &mut [BuildPrim], pred: impl Fn(&BuildPrim) -> bool) -> usiz
     m
 }
 
-/// Depth-first flattening: an interior node's first child directly follows it.
-fn flatten(node: &BuildNode, out: &mut Vec<LinearNode>) {
-    match node {
-        BuildNode::Leaf {
-            bounds,
-            first,
-            count,
-        } => {
-            out.push(LinearNode {
-                bounds: *bounds,
-                offset: *first as u32,
-                count: *count as u16,
-                axis: 0,
-            });
-        }
-        BuildNode::Interior {
-            bounds,
-            axis,
-            children,
-        } => {
-            let me = out.len();
-            out.push(LinearNode {
-                bounds: *bounds,
-                offset: 0,
-                count: 0,
-                axis: *axis,
-            });
-            flatten(&children[0], out);
-            out[me].offset = out.len() as u32;
-            flatten(&children[1], out);
+impl BuildNode {
+    fn bounds(&self) -> Bounds3 {
+        match self {
+            Self::Leaf { bounds, .. } | Self::Interior { bounds, .. } => *bounds,
         }
     }
+}
+
+/// The up-to-four descendants of interior node `node` that become one wide node's lanes:
+/// starting from its two children, the interior one with the largest surface area (the one
+/// a random ray most likely enters) is replaced by its own two children until there are
+/// four or only leaves remain (Dammertz et al. 2008).
+fn collapse(node: &BuildNode) -> Vec<&BuildNode> {
+    let BuildNode::Interior { children, .. } = node else {
+        return vec![node];
+    };
+    let mut lanes: Vec<&BuildNode> = vec![&children[0], &children[1]];
+    while lanes.len() < WIDTH {
+        let widest = lanes
+            .iter()
+            .enumerate()
+            .filter(|(_, c)| matches!(c, BuildNode::Interior { .. }))
+            .max_by(|a, b| {
+                a.1.bounds()
+                    .surface_area()
+                    .total_cmp(&b.1.bounds().surface_area())
+            })
+            .map(|(i, _)| i);
+        let Some(i) = widest else { break };
+        let BuildNode::Interior { children, .. } = lanes[i] else {
+            unreachable!()
+        };
+        lanes[i] = &children[0];
+        lanes.insert(i + 1, &children[1]);
+    }
+    lanes
+}
+
+/// Depth-first flattening of a wide node with children `lanes` (and, recursively, of its
+/// interior children); returns the node's index. Parents precede their children.
+fn flatten(lanes: &[&BuildNode], out: &mut Vec<WideNode>) -> u32 {
+    let me = out.len();
+    let lane = |f: fn(&Bounds3) -> f32, i: usize| lanes.get(i).map_or(0.0, |c| f(&c.bounds()));
+    let v4 = |f: fn(&Bounds3) -> f32| Vec4::new(lane(f, 0), lane(f, 1), lane(f, 2), lane(f, 3));
+    out.push(WideNode {
+        min_x: v4(|b| b.min.x),
+        min_y: v4(|b| b.min.y),
+        min_z: v4(|b| b.min.z),
+        max_x: v4(|b| b.max.x),
+        max_y: v4(|b| b.max.y),
+        max_z: v4(|b| b.max.z),
+        child: [0; WIDTH],
+        count: [0; WIDTH],
+        valid: (1u8 << lanes.len()) - 1,
+    });
+    for (i, c) in lanes.iter().enumerate() {
+        match c {
+            BuildNode::Leaf { first, count, .. } => {
+                out[me].child[i] = *first as u32;
+                out[me].count[i] = *count as u8;
+            }
+            BuildNode::Interior { .. } => {
+                let k = flatten(&collapse(c), out);
+                out[me].child[i] = k;
+            }
+        }
+    }
+    me as u32
 }
 
 #[cfg(test)]
@@ -449,6 +649,59 @@ mod tests {
         let (s, h) = bvh.intersect(&ray, f32::INFINITY).unwrap();
         assert!(s == 0 && (h.t - 1.0).abs() < 1e-6);
         assert!(bvh.occluded(&ray, 2.0) && !bvh.occluded(&ray, 0.5));
+    }
+
+    #[test]
+    fn traversal_stack_spills_and_pops_in_order() {
+        let mut s = Stack::new();
+        let n = 3 * STACK + 1;
+        for i in 0..n {
+            s.push(Entry {
+                child: i as u32,
+                count: 0,
+                t: i as f32,
+            });
+        }
+        for i in (0..n).rev() {
+            assert_eq!(s.pop().map(|e| e.child), Some(i as u32));
+        }
+        assert!(s.pop().is_none());
+    }
+
+    /// Triangles across the x axis at x = 1.5^k: SAH peels one off per level, which gives
+    /// a tree as deep as the build allows; closest hits from both ends still match brute force.
+    #[test]
+    fn bvh_handles_a_deep_tree() {
+        let (mut p, mut idx) = (Vec::new(), Vec::new());
+        for k in 0..80u32 {
+            let x = 1.5f32.powi(k as i32);
+            p.extend([
+                Vec3::new(x, -1.0, -1.0),
+                Vec3::new(x, 3.0, -1.0),
+                Vec3::new(x, -1.0, 3.0),
+            ]);
+            idx.push([3 * k, 3 * k + 1, 3 * k + 2]);
+        }
+        let t = Transform::IDENTITY;
+        let shapes = [Arc::new(Shape::Mesh(
+            TriangleMesh::new(p, None, None, idx, t, false, false).unwrap(),
+        ))];
+        let bvh = Aggregate::new(&shapes);
+        let mut rng = Pcg32::new(SEED, 2);
+        for _ in 0..1000 {
+            // Axis-parallel directions also exercise the zero components of `ray.d`.
+            let (y, z) = (0.5 * rng.uniform() - 0.25, 0.5 * rng.uniform() - 0.25);
+            let (o, d) = if rng.uniform() < 0.5 {
+                (Vec3::new(0.0, y, z), Vec3::X)
+            } else {
+                (Vec3::new(1e15, y, z), -Vec3::X)
+            };
+            let ray = Ray::new(o, d);
+            let a = bvh.intersect(&ray, f32::INFINITY).map(|(_, h)| h.prim);
+            let b = brute_force(&shapes, &ray, f32::INFINITY).map(|(_, h)| h.prim);
+            assert_eq!(a, b);
+            assert!(a.is_some());
+        }
     }
 
     /// Time the build over `shapes` and the closest-hit throughput of `rays`.

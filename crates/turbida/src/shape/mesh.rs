@@ -259,8 +259,16 @@ impl TriangleMesh {
         self.area
     }
 
+    #[inline]
     fn corners(&self, i: u32) -> [Vec3; 3] {
-        self.indices[i as usize].map(|v| self.positions[v as usize])
+        // Written out rather than `[u32; 3]::map`, which the compiler does not always inline
+        // here (it showed as its own 4 % in profiles of the Cornell box).
+        let [a, b, c] = self.indices[i as usize];
+        [
+            self.positions[a as usize],
+            self.positions[b as usize],
+            self.positions[c as usize],
+        ]
     }
 
     /// Bounds of triangle `i`.
