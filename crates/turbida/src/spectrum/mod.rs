@@ -201,7 +201,27 @@ impl Spectrum {
     /// Values at the path's wavelengths.
     #[must_use]
     pub fn sample(&self, wl: &SampledWavelengths) -> SampledSpectrum {
-        SampledSpectrum(wl.lambda.map(|l| self.eval(l)))
+        // The variant is matched once, not per wavelength, and the loop is written out:
+        // textures and materials call this at every vertex.
+        let mut v = [0.0; N_SPECTRUM_SAMPLES];
+        match self {
+            Self::Constant(c) => v = [*c; N_SPECTRUM_SAMPLES],
+            Self::Rgb {
+                scale,
+                coeffs,
+                illuminant: false,
+            } => {
+                for (v, &l) in v.iter_mut().zip(&wl.lambda) {
+                    *v = scale * sigmoid_polynomial(*coeffs, l);
+                }
+            }
+            _ => {
+                for (v, &l) in v.iter_mut().zip(&wl.lambda) {
+                    *v = self.eval(l);
+                }
+            }
+        }
+        SampledSpectrum(v)
     }
 
     /// An upper bound of the spectrum over [360, 830] nm (used for majorants).

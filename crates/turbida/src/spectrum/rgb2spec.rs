@@ -21,11 +21,27 @@ pub fn sigmoid(x: f32) -> f32 {
     0.5 + x / (2.0 * (1.0 + x * x).sqrt())
 }
 
-/// `sigmoid(c0 λ² + c1 λ + c2)` at `lambda` nm (Horner form).
+/// `sigmoid(c0 λ² + c1 λ + c2)` at `lambda` nm (Horner form, the last step fused).
 #[must_use]
 #[inline]
 pub fn sigmoid_polynomial(coeffs: [f32; 3], lambda: f32) -> f32 {
-    sigmoid((coeffs[0] * lambda + coeffs[1]).mul_add(lambda, coeffs[2]))
+    sigmoid(fused_mul_add(
+        coeffs[0] * lambda + coeffs[1],
+        lambda,
+        coeffs[2],
+    ))
+}
+
+/// `a·b + c` rounded once to f32, as `f32::mul_add`, but inline: without the `fma` target
+/// feature (not in the default x86-64 target) `mul_add` is a call into a software or
+/// run-time-dispatched `fmaf`, which showed as ~2 % of a Cornell-box profile. The f64
+/// product of two f32 is exact and the f64 sum is rounded once more to f32; that double
+/// rounding differs from a true fma only when the f64 sum lies exactly halfway between two
+/// f32 (musl's `fmaf` makes the same computation and corrects that case), by one ulp.
+#[must_use]
+#[inline]
+pub fn fused_mul_add(a: f32, b: f32, c: f32) -> f32 {
+    (f64::from(a) * f64::from(b) + f64::from(c)) as f32
 }
 
 /// An upper bound of `sigmoid_polynomial(coeffs, ·)` over [`lo`, `hi`] nm (`lo` ≥ 0). The

@@ -58,9 +58,18 @@ impl SampledSpectrum {
         self.0.iter().sum::<f32>() / N_SPECTRUM_SAMPLES as f32
     }
     /// e^v per value.
+    ///
+    /// One `exp` when all values are equal: transmittances of grey media (σ the same at every
+    /// wavelength, the common case) are the hottest `exp`s of the tracking loops, and the
+    /// result is the same bit for bit.
     #[must_use]
     pub fn exp(self) -> Self {
-        self.map(f32::exp)
+        let [a, b, c, d] = self.0;
+        if a == b && a == c && a == d {
+            Self::splat(a.exp())
+        } else {
+            self.map(f32::exp)
+        }
     }
     /// Division that yields 0 where the divisor is 0 (pbrt-v4 `SafeDiv`).
     #[must_use]
