@@ -16,8 +16,14 @@ use std::ops::ControlFlow;
 
 /// Samples tentative collisions along `ray` up to `t_max` against the medium's majorants and
 /// calls `callback(p, properties, sigma_maj, T_maj, rng)` at each; `T_maj` is the majorant
-/// transmittance since the previous collision (or the ray start). Returns `T_maj` from the last
+/// transmittance since the previous collision (or the ray start) **relative to the hero
+/// wavelength**, `T_maj(λ)/T_maj(λ₀)`, so `T_maj[0]` = 1. Returns that ratio from the last
 /// collision to `t_max`, or 1 if the callback returned `Break` (pbrt-v4 `SampleT_maj`).
+///
+/// Why relative: every estimator divides `T_maj(λ)` by the hero's free-flight pdf factor
+/// `T_maj(λ₀)`, so only the ratio matters, and for a grey majorant (the common case) it is
+/// exactly 1 and costs no `exp` — 11 % of the render time of a grey cloud before. Callers may
+/// keep writing `t_maj[0]` in their pdfs; it is 1.
 ///
 /// `u` drives the first distance; later ones come from `rng`. `ray.d` need not be unit
 /// length: the ray is normalised first, so σ and T are per scene unit.
@@ -54,9 +60,21 @@ where
             let dt = seg.t_max - t0;
             if dt.is_finite() { dt } else { f32::MAX }
         };
+        // exp(−(σ_maj(λ) − σ_maj(λ₀))·dt): 1 for a grey majorant, without an exp.
+        let sigma_rel = seg.sigma_maj - SampledSpectrum::splat(seg.sigma_maj[0]);
+        let grey = sigma_rel.is_zero();
+        let rel = |dt: f32| {
+            if grey {
+                SampledSpectrum::ONE
+            } else {
+                // Capped: a hero majorant above another λ's grows the ratio with distance;
+                // e^80 keeps it finite (such a flight has probability < e^-80 anyway).
+                (-(sigma_rel * dt)).zip(SampledSpectrum::splat(80.0), f32::min).exp()
+            }
+        };
         if seg.sigma_maj[0] == 0.0 {
             // No tentative collisions at the hero wavelength; carry the others' T_maj.
-            t_maj *= (-(seg.sigma_maj * span(seg.t_min))).exp();
+            t_maj *= rel(span(seg.t_min));
             continue;
         }
         let mut t_min = seg.t_min;
@@ -64,7 +82,7 @@ where
             let t = t_min + sample_exponential(u, seg.sigma_maj[0]);
             u = rng.uniform();
             if t < seg.t_max {
-                t_maj *= (-(seg.sigma_maj * (t - t_min))).exp();
+                t_maj *= rel(t - t_min);
                 let p = ray.at(t);
                 let mp = medium.sample_point(p, wl);
                 if callback(p, &mp, seg.sigma_maj, t_maj, rng).is_break() {
@@ -73,7 +91,7 @@ where
                 t_maj = SampledSpectrum::ONE;
                 t_min = t;
             } else {
-                t_maj *= (-(seg.sigma_maj * span(t_min))).exp();
+                t_maj *= rel(span(t_min));
                 break;
             }
         }
