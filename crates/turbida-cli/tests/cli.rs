@@ -432,6 +432,17 @@ fn error_bad_define() {
 }
 
 #[test]
+fn error_define_for_a_json_scene() {
+    let wd = Workdir::new();
+    wd.file("scene.json", SCENE);
+    assert_error(
+        "error_define_for_a_json_scene",
+        &wd,
+        &["render", "scene.json", "-D", "spp=4", "-o", "out.exr"],
+    );
+}
+
+#[test]
 fn error_unsupported_output_extension() {
     let wd = Workdir::new();
     wd.file("scene.json", SCENE);

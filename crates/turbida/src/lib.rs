@@ -38,7 +38,7 @@ pub(crate) fn peer_data_dir() -> std::path::PathBuf {
 use std::path::Path;
 
 /// Load and build a scene file: `.json` (native) or `.xml` (Mitsuba 3, with `defines`
-/// overriding its `<default>` parameters).
+/// overriding its `<default>` parameters; a `.json` scene with `defines` is an error).
 pub fn load_file(path: &Path, defines: &[(String, String)]) -> Result<scene::Scene> {
     let ext = path
         .extension()
@@ -50,6 +50,16 @@ pub fn load_file(path: &Path, defines: &[(String, String)]) -> Result<scene::Sce
         .unwrap_or(Path::new("."));
     match ext.as_deref() {
         Some("json") => {
+            // Silently ignoring them would render something other than what was asked for.
+            if !defines.is_empty() {
+                let names: Vec<&str> = defines.iter().map(|(k, _)| k.as_str()).collect();
+                return Err(Error::Options(format!(
+                    "{}: parameters ({}) only apply to Mitsuba XML scenes, which declare them \
+                     with <default>; a .json scene has none (set the values in the file)",
+                    path.display(),
+                    names.join(", ")
+                )));
+            }
             let text = std::fs::read_to_string(path).map_err(|e| Error::Io {
                 path: path.to_path_buf(),
                 message: format!("cannot read the scene file: {e}"),
