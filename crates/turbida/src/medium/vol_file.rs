@@ -144,7 +144,8 @@ pub fn encode_vol(v: &VolData) -> Vec<u8> {
 }
 
 /// Reads a headerless little-endian float32 grid of the given resolution and channel count
-/// (bounding box: the unit cube). The file must hold exactly that many values.
+/// (bounding box: the unit cube), laid out as `.vol` data: `data[((z·ry + y)·rx + x)·c + ch]`.
+/// The file must hold exactly that many values; its size is checked before it is read.
 pub fn read_raw_f32(path: &Path, res: [usize; 3], channels: usize) -> Result<VolData, String> {
     let name = path.display();
     if res.contains(&0) || channels == 0 {
@@ -152,18 +153,43 @@ pub fn read_raw_f32(path: &Path, res: [usize; 3], channels: usize) -> Result<Vol
             "{name}: raw grid resolution {res:?} and {channels} channel(s) must be >= 1"
         ));
     }
-    let bytes = read_file(path)?;
     let n = res
         .iter()
         .try_fold(channels, |a, &d| a.checked_mul(d))
-        .ok_or_else(|| format!("{name}: raw grid resolution {res:?} overflows"))?;
-    if bytes.len() != 4 * n {
+        .and_then(|n| n.checked_mul(4).map(|b| (n, b)));
+    let Some((n, want)) = n else {
+        return Err(format!("{name}: raw grid resolution {res:?} overflows"));
+    };
+    let got = std::fs::metadata(path)
+        .map_err(|e| format!("{name}: cannot read grid file: {e}"))?
+        .len();
+    if got != want as u64 {
+        let voxel_bytes = 4 * (n / channels) as u64;
+        let mut magic = [0u8; 3];
+        let is_vol = std::fs::File::open(path)
+            .and_then(|mut f| std::io::Read::read_exact(&mut f, &mut magic))
+            .is_ok()
+            && &magic == b"VOL";
+        let hint = if is_vol {
+            " (it starts with \"VOL\": for a .vol file leave out \"resolution\")".to_string()
+        } else if got > 0 && got % voxel_bytes == 0 {
+            format!(
+                " (the size fits {} channel(s) at this resolution)",
+                got / voxel_bytes
+            )
+        } else {
+            String::new()
+        };
         return Err(format!(
-            "{name}: raw float32 grid {}x{}x{}x{channels} needs {} bytes, file has {}",
-            res[0],
-            res[1],
-            res[2],
-            4 * n,
+            "{name}: a headerless float32 grid of {}x{}x{} voxels with {channels} channel(s) \
+             needs {want} bytes, the file has {got}{hint}",
+            res[0], res[1], res[2]
+        ));
+    }
+    let bytes = read_file(path)?;
+    if bytes.len() != want {
+        return Err(format!(
+            "{name}: the file changed while being read ({} bytes, expected {want})",
             bytes.len()
         ));
     }

@@ -7,6 +7,7 @@ use std::sync::Arc;
 
 use super::convert::{spectrum, transform};
 use super::desc::{PluginDesc, SceneDesc, SpectrumValue};
+use super::media::GridArray;
 use super::runtime::{FilmSettings, SamplerKind, SamplerSettings, Scene, ShapeInfo};
 use crate::accel::Aggregate;
 use crate::camera::{
@@ -36,8 +37,20 @@ pub fn build(
     base_dir: Option<&Path>,
     file: Option<&Path>,
 ) -> crate::Result<Scene> {
+    build_with_arrays(desc, base_dir, file, &[])
+}
+
+/// [`build`], with in-memory grids: a `gridvolume` whose `data` is `{"array": k}` takes
+/// `arrays[k]` (how `turbida.load_dict` hands over numpy arrays).
+pub fn build_with_arrays(
+    desc: &SceneDesc,
+    base_dir: Option<&Path>,
+    file: Option<&Path>,
+    arrays: &[GridArray],
+) -> crate::Result<Scene> {
     let mut b = Builder {
         desc,
+        arrays,
         base_dir: base_dir
             .map(Path::to_path_buf)
             .unwrap_or_else(|| PathBuf::from(".")),
@@ -53,6 +66,7 @@ pub fn build(
 
 struct Builder<'a> {
     desc: &'a SceneDesc,
+    arrays: &'a [GridArray],
     base_dir: PathBuf,
     file: Option<PathBuf>,
     materials: Vec<Material>,
@@ -749,6 +763,8 @@ pub(super) trait BuildContext {
     fn texture_def(&self, element: &str, id: &str) -> crate::Result<&PluginDesc>;
     /// A top-level BSDF definition.
     fn bsdf_def(&self, element: &str, id: &str) -> crate::Result<&PluginDesc>;
+    /// The in-memory grid `{"array": index}`.
+    fn grid_array(&self, element: &str, index: usize) -> crate::Result<&GridArray>;
 }
 
 impl BuildContext for Builder<'_> {
@@ -763,6 +779,22 @@ impl BuildContext for Builder<'_> {
     }
     fn bsdf_def(&self, element: &str, id: &str) -> crate::Result<&PluginDesc> {
         self.lookup(element, id, Kind::Bsdf)
+    }
+    fn grid_array(&self, element: &str, index: usize) -> crate::Result<&GridArray> {
+        self.arrays.get(index).ok_or_else(|| {
+            self.err(
+                element,
+                match self.arrays.len() {
+                    0 => format!(
+                        "{{\"array\": {index}}} names an in-memory array, but none were given \
+                         (only turbida.load_dict passes arrays; in a JSON file use nested lists)"
+                    ),
+                    n => format!(
+                        "{{\"array\": {index}}} names an in-memory array, but only {n} were given"
+                    ),
+                },
+            )
+        })
     }
 }
 

@@ -501,11 +501,21 @@ pub enum DensityDesc {
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct GridVolumeDesc {
-    /// Mitsuba `.vol` file (or raw float32 with `resolution`), relative to the scene file.
-    pub filename: String,
-    /// `x, y, z` voxel counts for raw float32 files.
+    /// A Mitsuba `.vol` file, or with `resolution` a headerless little-endian float32 file;
+    /// relative to the scene file. Exactly one of `filename` and `data`.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub filename: Option<String>,
+    /// The voxel values themselves instead of a file.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub data: Option<GridDataDesc>,
+    /// `x, y, z` voxel counts of a headerless float32 file (required for one, and what marks
+    /// a file as headerless). With `data`, if given, it must match the data's shape.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub resolution: Option<[u32; 3]>,
+    /// Values per voxel of a headerless file (absent: 1; 3 for RGB). A `.vol` file or `data`
+    /// carries its own count, which this must match if given.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub channels: Option<u32>,
     /// `trilinear` or `nearest`.
     #[serde(default = "d_trilinear")]
     pub filter_type: String,
@@ -527,6 +537,22 @@ pub struct GridVolumeDesc {
     /// Grid-to-world.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub to_world: Option<TransformDesc>,
+}
+
+/// Voxel values given inline in a `gridvolume`, in numpy's axis order (`[z][y][x]`, or
+/// `[z][y][x][c]` with channels last), so that x varies fastest as in a `.vol` file.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(untagged)]
+pub enum GridDataDesc {
+    /// `{"array": k}`: the `k`-th array handed to the builder beside the description
+    /// (`scene::build_with_arrays`). `turbida.load_dict` passes numpy arrays this way rather
+    /// than printing them as JSON.
+    Array {
+        /// Index into the arrays.
+        array: usize,
+    },
+    /// Nested lists of numbers, `[z][y][x]` or `[z][y][x][c]`; checked by the builder.
+    Nested(serde_json::Value),
 }
 
 /// Spectral upsampling of RGB grid data.

@@ -3,14 +3,15 @@
 use super::build::BuildContext;
 use super::convert::{spectrum, transform};
 use super::desc::{
-    EmissionModelDesc, GridVolumeDesc, PluginDesc, SpectrumValue, TransformDesc, UpsamplingDesc,
+    EmissionModelDesc, GridDataDesc, GridVolumeDesc, PluginDesc, SpectrumValue, TransformDesc,
+    UpsamplingDesc,
 };
 use super::runtime::MediumInstance;
 use crate::math::Bounds3;
 use crate::math::Vec3;
 use crate::medium::{
     Emission, EmissionModel, Filter, GridAlbedo, GridMedium, GridMediumDesc, GridSigmaT,
-    HomogeneousMedium, Medium, RgbGrid, VoxelGrid, read_vol,
+    HomogeneousMedium, Medium, RgbGrid, VolData, VoxelGrid, parse_vol, read_raw_f32,
 };
 use crate::phase::{HenyeyGreenstein, PhaseFunction};
 use crate::spectrum::{RgbKind, Spectrum};
@@ -250,19 +251,16 @@ pub(super) fn medium(cx: &dyn BuildContext, el: &str, p: &PluginDesc) -> R<Mediu
                 }
                 Ok(())
             };
-            let load = |g: &GridVolumeDesc, key: &str| -> R<crate::medium::VolData> {
-                let path = cx.resolve_file(&format!("{el}.{key}.filename"), &g.filename)?;
-                read_vol(&path).map_err(|m| cx.error(&format!("{el}.{key}"), m))
-            };
+            let load = |g: &GridVolumeDesc, key: &str| load_grid(cx, &format!("{el}.{key}"), g);
             let mut bounds = Bounds3::new(Vec3::ZERO, Vec3::ONE);
             let sigma_t = match sigma_t {
                 Volume::Grid(g) => {
                     no_upsampling(g, "sigma_t")?;
-                    let vol = load(g, "sigma_t")?;
+                    let (vol, name) = load(g, "sigma_t")?;
                     if use_bbox {
                         bounds = vol.bbox;
                     }
-                    GridSigmaT::from_vol(&vol, Spectrum::Constant(1.0), &g.filename)
+                    GridSigmaT::from_vol(&vol, Spectrum::Constant(1.0), &name)
                         .map_err(|m| cx.error(&format!("{el}.sigma_t"), m))?
                 }
                 Volume::Placed(s, _) | Volume::Constant(s) => GridSigmaT::Density {
@@ -274,8 +272,8 @@ pub(super) fn medium(cx: &dyn BuildContext, el: &str, p: &PluginDesc) -> R<Mediu
             let albedo = match albedo {
                 Volume::Grid(g) => {
                     no_upsampling(g, "albedo")?;
-                    let vol = load(g, "albedo")?;
-                    GridAlbedo::from_vol(&vol, &g.filename)
+                    let (vol, name) = load(g, "albedo")?;
+                    GridAlbedo::from_vol(&vol, &name)
                         .map_err(|m| cx.error(&format!("{el}.albedo"), m))?
                 }
                 Volume::Constant(s) | Volume::Placed(s, _) => GridAlbedo::Constant(s),
@@ -286,7 +284,7 @@ pub(super) fn medium(cx: &dyn BuildContext, el: &str, p: &PluginDesc) -> R<Mediu
                     Emission::constant(s).map_err(|m| cx.error(&format!("{el}.radiance"), m))?
                 }
                 Some(Volume::Grid(g)) => {
-                    let vol = load(g, "radiance")?;
+                    let (vol, name) = load(g, "radiance")?;
                     if vol.channels != 3 {
                         return Err(cx.error(
                             &format!("{el}.radiance"),
@@ -297,7 +295,7 @@ pub(super) fn medium(cx: &dyn BuildContext, el: &str, p: &PluginDesc) -> R<Mediu
                         None | Some(UpsamplingDesc::Illuminant) => RgbKind::Illuminant,
                         Some(UpsamplingDesc::Unbounded) => RgbKind::Unbounded,
                     };
-                    let grid = RgbGrid::from_rgb(&g.filename, vol.res, &vol.data, kind)
+                    let grid = RgbGrid::from_rgb(&name, vol.res, &vol.data, kind)
                         .map_err(|m| cx.error(&format!("{el}.radiance"), m))?;
                     Emission::rgb_grid(grid, 1.0)
                         .map_err(|m| cx.error(&format!("{el}.radiance"), m))?
@@ -326,6 +324,312 @@ pub(super) fn medium(cx: &dyn BuildContext, el: &str, p: &PluginDesc) -> R<Mediu
             ),
         )),
     }
+}
+
+/// The most voxels of a grid whose size the scene states (a headerless file's `resolution`,
+/// an array, inline lists): 2³⁰, 4 GiB of float32 per channel. A larger resolution is a typo
+/// more often than a wish. (A `.vol` file states its own size and is not limited.)
+pub const MAX_GRID_VOXELS: usize = 1 << 30;
+
+/// A grid handed to the builder in memory (a numpy array from `turbida.load_dict`), in numpy's
+/// axis order: `shape` is `[nz, ny, nx]` or `[nz, ny, nx, c]` and `data` is row-major (C
+/// order). So `array[z, y, x, ch]` is `data[((z·ny + y)·nx + x)·c + ch]`: the layout of a
+/// `.vol` file, x fastest, and voxel (x, y, z) covers
+/// [x/nx, (x+1)/nx] × [y/ny, (y+1)/ny] × [z/nz, (z+1)/nz] of the unit cube.
+#[derive(Clone, Debug, PartialEq)]
+pub struct GridArray {
+    /// numpy's shape: `[nz, ny, nx]` (one channel) or `[nz, ny, nx, c]`.
+    pub shape: Vec<usize>,
+    /// The values, row-major.
+    pub data: Vec<f32>,
+}
+
+fn shape_str(shape: &[usize]) -> String {
+    let s: Vec<String> = shape.iter().map(ToString::to_string).collect();
+    format!(
+        "({}{})",
+        s.join(", "),
+        if shape.len() == 1 { "," } else { "" }
+    )
+}
+
+/// A grid in numpy order (`shape` as in [`GridArray`]) over the unit cube.
+fn grid_from_shape(shape: &[usize], data: Vec<f32>) -> Result<VolData, String> {
+    let channels = match shape.len() {
+        3 => 1,
+        4 if [1, 3].contains(&shape[3]) => shape[3],
+        4 => {
+            return Err(format!(
+                "an array of shape {} has {} values per voxel on its last axis; expected 1 or 3 \
+                 (shape (z, y, x) or (z, y, x, 3))",
+                shape_str(shape),
+                shape[3]
+            ));
+        }
+        n => {
+            return Err(format!(
+                "expected an array of shape (z, y, x) or (z, y, x, 3), got shape {} ({n}-D)",
+                shape_str(shape)
+            ));
+        }
+    };
+    if shape.contains(&0) {
+        return Err(format!(
+            "every axis must be at least 1 long, got shape {}",
+            shape_str(shape)
+        ));
+    }
+    let res = [shape[2], shape[1], shape[0]];
+    check_voxel_count(res)?;
+    if data.len() != res.iter().product::<usize>() * channels {
+        return Err(format!(
+            "an array of shape {} needs {} values, got {}",
+            shape_str(shape),
+            res.iter().product::<usize>() * channels,
+            data.len()
+        ));
+    }
+    Ok(VolData {
+        res,
+        channels,
+        bbox: Bounds3::new(Vec3::ZERO, Vec3::ONE),
+        data,
+    })
+}
+
+/// Refuses grids of more than [`MAX_GRID_VOXELS`] voxels.
+fn check_voxel_count(res: [usize; 3]) -> Result<(), String> {
+    match res.iter().try_fold(1usize, |a, &d| a.checked_mul(d)) {
+        Some(n) if n <= MAX_GRID_VOXELS => Ok(()),
+        _ => Err(format!(
+            "{}x{}x{} voxels is more than the limit of {MAX_GRID_VOXELS} (2^30)",
+            res[0], res[1], res[2]
+        )),
+    }
+}
+
+/// Nested lists `[z][y][x]` or `[z][y][x][c]` of numbers → a grid. The shape is read along the
+/// first entries; every other list must match it.
+fn grid_from_nested(v: &serde_json::Value) -> Result<VolData, String> {
+    use serde_json::Value;
+    fn at(path: &[usize]) -> String {
+        use std::fmt::Write;
+        path.iter().fold(String::new(), |mut s, i| {
+            let _ = write!(s, "[{i}]");
+            s
+        })
+    }
+    fn flatten(
+        v: &Value,
+        shape: &[usize],
+        path: &mut Vec<usize>,
+        out: &mut Vec<f32>,
+    ) -> Result<(), String> {
+        let depth = path.len();
+        if depth == shape.len() {
+            return match v.as_f64() {
+                Some(x) => {
+                    out.push(x as f32);
+                    Ok(())
+                }
+                None => Err(format!("data{} is {v}; expected a number", at(path))),
+            };
+        }
+        let Value::Array(a) = v else {
+            return Err(format!(
+                "data{} is {}; expected a list of {} (data{} has the shape {})",
+                at(path),
+                if v.is_number() {
+                    "a number"
+                } else {
+                    "not a list"
+                },
+                shape[depth],
+                "[0]".repeat(depth),
+                shape_str(shape)
+            ));
+        };
+        if a.len() != shape[depth] {
+            return Err(format!(
+                "data{} has {} entries; expected {}, as data{} (nested lists must form a box of \
+                 shape {})",
+                at(path),
+                a.len(),
+                shape[depth],
+                "[0]".repeat(depth + 1),
+                shape_str(shape)
+            ));
+        }
+        for (i, x) in a.iter().enumerate() {
+            path.push(i);
+            flatten(x, shape, path, out)?;
+            path.pop();
+        }
+        Ok(())
+    }
+    let mut shape = Vec::new();
+    let mut cur = v;
+    while let Value::Array(a) = cur {
+        shape.push(a.len());
+        match a.first() {
+            Some(x) if shape.len() <= 4 => cur = x,
+            _ => break,
+        }
+    }
+    if shape.is_empty() {
+        return Err(
+            "\"data\" must be nested lists [z][y][x] or [z][y][x][c] of numbers, or \
+             {\"array\": k} (an in-memory array)"
+                .into(),
+        );
+    }
+    if !(3..=4).contains(&shape.len()) || shape.contains(&0) {
+        // Let the shape check word the message.
+        return grid_from_shape(&shape, Vec::new());
+    }
+    check_voxel_count([shape[2], shape[1], shape[0]])?;
+    let mut data = Vec::with_capacity(shape.iter().product());
+    flatten(v, &shape, &mut Vec::new(), &mut data)?;
+    grid_from_shape(&shape, data)
+}
+
+/// Reads a `.vol` file, saying how to load a headerless one when the header is missing.
+fn read_vol_file(path: &std::path::Path) -> Result<VolData, String> {
+    let bytes = std::fs::read(path)
+        .map_err(|e| format!("{}: cannot read grid file: {e}", path.display()))?;
+    if !bytes.starts_with(b"VOL") {
+        return Err(format!(
+            "{}: not a .vol file (it does not start with \"VOL\"); a headerless float32 file \
+             needs \"resolution\": [x, y, z] (and \"channels\" unless 1)",
+            path.display()
+        ));
+    }
+    parse_vol(&bytes, &path.display().to_string())
+}
+
+/// The first value that is NaN, infinite or negative (no grid takes one), located by voxel and,
+/// for data in numpy order, by array index.
+fn check_grid_values(vol: &VolData, numpy: bool) -> Result<(), String> {
+    let Some((i, v)) = vol
+        .data
+        .iter()
+        .enumerate()
+        .find(|(_, v)| !(v.is_finite() && **v >= 0.0))
+    else {
+        return Ok(());
+    };
+    let (c, [rx, ry, _]) = (vol.channels, vol.res);
+    let (voxel, ch) = (i / c, i % c);
+    let (x, y, z) = (voxel % rx, (voxel / rx) % ry, voxel / (rx * ry));
+    let channel = if c > 1 {
+        format!(" channel {ch}")
+    } else {
+        String::new()
+    };
+    let index = match (numpy, c > 1) {
+        (false, _) => String::new(),
+        (true, false) => format!(" (array index [{z}, {y}, {x}])"),
+        (true, true) => format!(" (array index [{z}, {y}, {x}, {ch}])"),
+    };
+    Err(format!(
+        "voxel (x {x}, y {y}, z {z}){channel}{index} is {v}; grid values must be finite and >= 0"
+    ))
+}
+
+/// Loads one `gridvolume` at element `at`: from a `.vol` file, a headerless float32 file (with
+/// `resolution`), an in-memory array or nested lists. Returns the grid and a name for messages.
+fn load_grid(cx: &dyn BuildContext, at: &str, g: &GridVolumeDesc) -> R<(VolData, String)> {
+    let headerless = g.resolution.is_some() || g.data.is_some();
+    if g.use_grid_bbox && headerless {
+        return Err(cx.error(
+            &format!("{at}.use_grid_bbox"),
+            format!(
+                "only a .vol file stores a bounding box, not {}; place the grid with to_world",
+                if g.data.is_some() {
+                    "inline data"
+                } else {
+                    "a headerless float32 file"
+                }
+            ),
+        ));
+    }
+    let (vol, name, numpy) = match (&g.filename, &g.data) {
+        (Some(_), Some(_)) => {
+            return Err(cx.error(
+                at,
+                "a gridvolume takes \"filename\" or \"data\", not both".into(),
+            ));
+        }
+        (None, None) => {
+            return Err(cx.error(
+                at,
+                "a gridvolume needs \"filename\" (a .vol file, or a headerless float32 file with \
+                 \"resolution\") or \"data\" (an array)"
+                    .into(),
+            ));
+        }
+        (Some(f), None) => {
+            let path = cx.resolve_file(&format!("{at}.filename"), f)?;
+            let vol = match g.resolution {
+                None => read_vol_file(&path).map_err(|m| cx.error(at, m))?,
+                Some(r) => {
+                    let res = r.map(|d| d as usize);
+                    if res.contains(&0) {
+                        return Err(cx.error(
+                            &format!("{at}.resolution"),
+                            format!("every voxel count must be >= 1, got {r:?}"),
+                        ));
+                    }
+                    check_voxel_count(res).map_err(|m| cx.error(&format!("{at}.resolution"), m))?;
+                    let c = g.channels.unwrap_or(1);
+                    if ![1, 3, 6].contains(&c) {
+                        return Err(cx.error(
+                            &format!("{at}.channels"),
+                            format!("expected 1, 3 or 6 values per voxel, got {c}"),
+                        ));
+                    }
+                    read_raw_f32(&path, res, c as usize).map_err(|m| cx.error(at, m))?
+                }
+            };
+            (vol, f.clone(), false)
+        }
+        (None, Some(d)) => {
+            let (vol, name) = match d {
+                GridDataDesc::Array { array } => {
+                    let a = cx.grid_array(&format!("{at}.data"), *array)?;
+                    (
+                        grid_from_shape(&a.shape, a.data.clone()),
+                        format!("array {array}"),
+                    )
+                }
+                GridDataDesc::Nested(v) => (grid_from_nested(v), "data".to_string()),
+            };
+            let vol = vol.map_err(|m| cx.error(&format!("{at}.data"), m))?;
+            if let Some(r) = g.resolution
+                && r.map(|d| d as usize) != vol.res
+            {
+                return Err(cx.error(
+                    &format!("{at}.resolution"),
+                    format!(
+                        "{r:?} does not match the data: shape (z, y, x) = ({}, {}, {}) is \
+                         [x, y, z] = {:?} (numpy order: array[z, y, x])",
+                        vol.res[2], vol.res[1], vol.res[0], vol.res
+                    ),
+                ));
+            }
+            (vol, name, true)
+        }
+    };
+    if let Some(c) = g.channels
+        && c as usize != vol.channels
+    {
+        return Err(cx.error(
+            &format!("{at}.channels"),
+            format!("{c} does not match {name}, which has {}", vol.channels),
+        ));
+    }
+    check_grid_values(&vol, numpy).map_err(|m| cx.error(at, format!("{name}: {m}")))?;
+    Ok((vol, name))
 }
 
 fn procedural(

@@ -10,8 +10,9 @@ mod runtime;
 
 use std::path::Path;
 
-pub use build::{MAX_PIXELS, MAX_RESOLUTION, build};
+pub use build::{MAX_PIXELS, MAX_RESOLUTION, build, build_with_arrays};
 pub use desc::{PluginDesc, SceneDesc};
+pub use media::{GridArray, MAX_GRID_VOXELS};
 pub use runtime::{FilmSettings, MediumInstance, SamplerKind, SamplerSettings, Scene, ShapeInfo};
 
 /// The built-in default scene, as JSON.
