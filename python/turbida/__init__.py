@@ -39,12 +39,25 @@ __version__ = _native.__version__
 PathLike = Union[str, "os.PathLike[str]"]
 
 
-def _jsonable(value: Any) -> Any:
-    """Turn numpy arrays and scalars (and tuples) into plain JSON values."""
+def _jsonable(value: Any, arrays: Optional[list] = None, _ids: Optional[dict] = None) -> Any:
+    """Turn numpy arrays and scalars (and tuples) into plain JSON values.
+
+    With ``arrays`` (a list), a numpy array given as a ``gridvolume``'s ``"data"`` is not
+    printed: it is appended to ``arrays`` as C-contiguous float32 and replaced by the
+    placeholder ``{"array": k}`` (the same array object given twice is passed once)."""
+    if _ids is None:
+        _ids = {}
     if isinstance(value, Mapping):
-        return {str(k): _jsonable(v) for k, v in value.items()}
+        out = {}
+        grid = value.get("type") == "gridvolume"
+        for k, v in value.items():
+            if grid and k == "data" and isinstance(v, np.ndarray) and arrays is not None:
+                out["data"] = {"array": _grid_array(v, arrays, _ids)}
+            else:
+                out[str(k)] = _jsonable(v, arrays, _ids)
+        return out
     if isinstance(value, (list, tuple)):
-        return [_jsonable(v) for v in value]
+        return [_jsonable(v, arrays, _ids) for v in value]
     if isinstance(value, np.ndarray):
         return value.tolist()
     if isinstance(value, np.generic):
@@ -54,15 +67,38 @@ def _jsonable(value: Any) -> Any:
     return value
 
 
+def _grid_array(a: np.ndarray, arrays: list, ids: dict) -> int:
+    """Index of ``a`` in ``arrays`` (appended as C-contiguous float32 on first sight)."""
+    if id(a) in ids:
+        return ids[id(a)]
+    if a.dtype.kind not in "fiu":
+        raise SceneError(
+            f"gridvolume data: expected an array of real numbers (float32 or float64), "
+            f"got dtype {a.dtype}"
+        )
+    arrays.append(np.ascontiguousarray(a, dtype=np.float32))
+    ids[id(a)] = len(arrays) - 1
+    return ids[id(a)]
+
+
 def load_dict(scene: Mapping[str, Any], base_dir: Optional[PathLike] = None) -> Scene:
     """Build a scene from a dict with the same keys as the JSON scene format.
 
     ``base_dir`` resolves relative file names (meshes, images); default: the working directory.
+
+    A ``gridvolume`` may take a numpy array as ``"data"`` instead of a ``"filename"``: shape
+    ``(z, y, x)`` for one value per voxel or ``(z, y, x, 3)`` for RGB, indexed as numpy
+    does, ``array[z, y, x]`` (x varies fastest, as in a ``.vol`` file). The array is handed to
+    the renderer as float32 without going through JSON; ``Scene.to_json()`` then shows it as
+    ``{"array": k}``.
     """
     if not isinstance(scene, Mapping):
         raise SceneError(f"load_dict expects a dict, got {type(scene).__name__}")
-    text = json.dumps(_jsonable(scene), allow_nan=True)
-    return _native.load_json(text, os.fspath(base_dir) if base_dir is not None else None)
+    arrays: list = []
+    text = json.dumps(_jsonable(scene, arrays), allow_nan=True)
+    return _native.load_json(
+        text, os.fspath(base_dir) if base_dir is not None else None, arrays
+    )
 
 
 def load_file(path: PathLike, **defines: Any) -> Scene:

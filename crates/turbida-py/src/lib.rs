@@ -4,7 +4,7 @@
 use std::path::PathBuf;
 
 use numpy::ndarray::Array3;
-use numpy::{IntoPyArray, PyArray3, PyReadonlyArray3};
+use numpy::{IntoPyArray, PyArray3, PyReadonlyArray3, PyReadonlyArrayDyn, PyUntypedArrayMethods};
 use pyo3::create_exception;
 use pyo3::exceptions::PyException;
 use pyo3::prelude::*;
@@ -77,14 +77,33 @@ impl Scene {
     }
 }
 
-/// Build a scene from JSON text (the Python layer turns dicts into JSON).
+/// Build a scene from JSON text (the Python layer turns dicts into JSON). `arrays` are the
+/// grids that `{"array": k}` placeholders in the JSON name (C-contiguous float32, numpy shape
+/// (z, y, x) or (z, y, x, c)); they are copied once, without going through JSON.
 #[pyfunction]
-#[pyo3(signature = (json, base_dir=None))]
-fn load_json(py: Python<'_>, json: &str, base_dir: Option<PathBuf>) -> PyResult<Scene> {
+#[pyo3(signature = (json, base_dir=None, arrays=None))]
+fn load_json(
+    py: Python<'_>,
+    json: &str,
+    base_dir: Option<PathBuf>,
+    arrays: Option<Vec<PyReadonlyArrayDyn<'_, f32>>>,
+) -> PyResult<Scene> {
     let json = json.to_string();
+    let arrays: Vec<turbida::scene::GridArray> = arrays
+        .unwrap_or_default()
+        .iter()
+        .map(|a| turbida::scene::GridArray {
+            shape: a.shape().to_vec(),
+            data: match a.as_slice() {
+                Ok(s) => s.to_vec(),
+                // Not contiguous: copy in logical (C) order.
+                Err(_) => a.as_array().iter().copied().collect(),
+            },
+        })
+        .collect();
     py.detach(move || {
         let desc = turbida::scene::SceneDesc::from_json_str(&json, None)?;
-        let inner = turbida::scene::build(&desc, base_dir.as_deref(), None)?;
+        let inner = turbida::scene::build_with_arrays(&desc, base_dir.as_deref(), None, &arrays)?;
         Ok(Scene {
             inner,
             desc: Some(desc.to_json_string()),
