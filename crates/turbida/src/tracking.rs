@@ -69,7 +69,9 @@ where
             } else {
                 // Capped: a hero majorant above another λ's grows the ratio with distance;
                 // e^80 keeps it finite (such a flight has probability < e^-80 anyway).
-                (-(sigma_rel * dt)).zip(SampledSpectrum::splat(80.0), f32::min).exp()
+                (-(sigma_rel * dt))
+                    .zip(SampledSpectrum::splat(80.0), f32::min)
+                    .exp()
             }
         };
         if seg.sigma_maj[0] == 0.0 {
