@@ -139,11 +139,11 @@ impl MicrofacetDistribution {
                 if v.dot(m) * v.z <= 0.0 {
                     return 0.0;
                 }
-                let xy = f64::from((self.alpha_u * v.x).powi(2) + (self.alpha_v * v.y).powi(2));
-                if xy == 0.0 {
+                let xy2 = (self.alpha_u * v.x).powi(2) + (self.alpha_v * v.y).powi(2);
+                if xy2 == 0.0 {
                     return 1.0;
                 }
-                (1.0 / (1.0 + beckmann_lambda(f64::from(v.z.abs()) / xy.sqrt()))) as f32
+                1.0 / (1.0 + beckmann_lambda(v.z.abs() / xy2.sqrt()))
             }
         }
     }
@@ -206,17 +206,17 @@ impl MicrofacetDistribution {
     /// rotate back, unstretch the slopes by (α_u, α_v) and turn them into a normal.
     fn sample_beckmann_vndf(&self, wi: Vec3, u: Vec2) -> Vec3 {
         let ws = Vec3::new(self.alpha_u * wi.x, self.alpha_v * wi.y, wi.z).normalize();
-        let (cos_t, sin_t) = (f64::from(ws.z), f64::from(ws.x).hypot(f64::from(ws.y)));
+        let (cos_t, sin_t) = (ws.z, (ws.x * ws.x + ws.y * ws.y).sqrt());
         let (cos_p, sin_p) = if sin_t > 0.0 {
-            (f64::from(ws.x) / sin_t, f64::from(ws.y) / sin_t)
+            (ws.x / sin_t, ws.y / sin_t)
         } else {
             (1.0, 0.0)
         };
         let (sx, sy) = beckmann_visible_slopes(cos_t, sin_t, u);
         let (rx, ry) = (cos_p * sx - sin_p * sy, sin_p * sx + cos_p * sy);
-        let (x, y) = (f64::from(self.alpha_u) * rx, f64::from(self.alpha_v) * ry);
+        let (x, y) = (self.alpha_u * rx, self.alpha_v * ry);
         let inv = 1.0 / (1.0 + x * x + y * y).sqrt();
-        Vec3::new((-x * inv) as f32, (-y * inv) as f32, inv as f32)
+        Vec3::new(-x * inv, -y * inv, inv)
     }
 
     /// Sample D(m)·cos θm (Walter et al. 2007, eqs. 28, 35; anisotropic φ as Mitsuba).
@@ -247,76 +247,88 @@ impl MicrofacetDistribution {
 
 /// Beckmann Smith Λ(a) for a = cot θ/α (Heitz 2014, eq. 83):
 /// Λ = (erf(a) − 1)/2 + e^{−a²}/(2a√π) = (e^{−a²}/(a√π) − erfc(a))/2.
-fn beckmann_lambda(a: f64) -> f64 {
+fn beckmann_lambda(a: f32) -> f32 {
     0.5 * ((-a * a).exp() / (a * SQRT_PI) - erfc(a))
 }
 
 /// √π.
-const SQRT_PI: f64 = 1.772_453_850_905_516;
+const SQRT_PI: f32 = 1.772_453_9;
 
 /// Complementary error function with fractional error < 1.2·10⁻⁷ everywhere (the Chebyshev
-/// fit of Press et al., "Numerical Recipes", §6.2, `erfcc`): accurate in both tails, which
-/// the slope CDF below needs.
-fn erfc(x: f64) -> f64 {
+/// fit of Press et al., "Numerical Recipes", §6.2, `erfcc`), evaluated in single precision:
+/// accurate in both tails, which Λ and the slope CDF below need.
+fn erfc(x: f32) -> f32 {
     let z = x.abs();
     let t = 1.0 / (1.0 + 0.5 * z);
-    let poly = -z * z - 1.265_512_23
-        + t * (1.000_023_68
+    let poly = -z * z - 1.265_512_2
+        + t * (1.000_023_7
             + t * (0.374_091_96
                 + t * (0.096_784_18
                     + t * (-0.186_288_06
                         + t * (0.278_868_07
-                            + t * (-1.135_203_98
-                                + t * (1.488_515_87 + t * (-0.822_152_23 + t * 0.170_872_77))))))));
+                            + t * (-1.135_204
+                                + t * (1.488_515_9 + t * (-0.822_152_23 + t * 0.170_872_77))))))));
     let r = t * poly.exp();
     if x >= 0.0 { r } else { 2.0 - r }
 }
 
-/// Inverse error function on (−1, 1): Giles' single-precision approximation ("Approximating
-/// the erfinv function", 2010) polished by Newton steps on [`erfc`].
-fn erfinv(y: f64) -> f64 {
-    let y = y.clamp(-1.0 + 1e-15, 1.0 - 1e-15);
+/// Largest argument magnitude of [`erfinv`]: the f32 just below 1, where erfinv ≈ 3.83.
+const ERFINV_MAX_ARG: f32 = 1.0 - f32::EPSILON / 2.0;
+
+/// Inverse error function on (−1, 1), arguments clamped to ±[`ERFINV_MAX_ARG`]: Giles'
+/// single-precision approximation ("Approximating the erfinv function", GPU Computing Gems,
+/// 2010), as Mitsuba 3 and pbrt-v4 use, with one logarithm and no Newton polish (the round
+/// trip erf(erfinv(y)) is within `tests::ERFINV_MAX_ABS_ERR` of y).
+fn erfinv(y: f32) -> f32 {
+    let y = y.clamp(-ERFINV_MAX_ARG, ERFINV_MAX_ARG);
     let w = -((1.0 - y) * (1.0 + y)).ln();
-    let mut x = if w < 5.0 {
+    let p = if w < 5.0 {
         let w = w - 2.5;
-        let mut p = 2.810_226_36e-08;
+        let mut p = 2.810_226_4e-8;
         for c in [
-            3.432_739_39e-07,
-            -3.523_387_7e-06,
-            -4.391_506_54e-06,
+            3.432_739_4e-7,
+            -3.523_387_7e-6,
+            -4.391_506_5e-6,
             0.000_218_580_87,
-            -0.001_253_725_03,
-            -0.004_177_681_64,
-            0.246_640_727,
-            1.501_409_41,
+            -0.001_253_725,
+            -0.004_177_681_6,
+            0.246_640_73,
+            1.501_409_4,
         ] {
             p = c + p * w;
         }
-        p * y
+        p
     } else {
         let w = w.sqrt() - 3.0;
-        let mut p = -0.000_200_214_257;
+        let mut p = -0.000_200_214_26;
         for c in [
-            0.000_100_950_558,
-            0.001_349_343_22,
-            -0.003_673_428_44,
-            0.005_739_507_73,
-            -0.007_622_461_3,
-            0.009_438_870_47,
-            1.001_674_06,
-            2.832_976_82,
+            0.000_100_950_56,
+            0.001_349_343_2,
+            -0.003_673_428_4,
+            0.005_739_507_7,
+            -0.007_622_461,
+            0.009_438_870_5,
+            1.001_674_1,
+            2.832_976_8,
         ] {
             p = c + p * w;
         }
-        p * y
+        p
     };
-    for _ in 0..2 {
-        // d erf/dx = 2/√π·e^{−x²}.
-        let err = (1.0 - erfc(x)) - y;
-        x -= err * 0.5 * SQRT_PI * (x * x).exp();
-    }
-    x
+    p * y
 }
+
+/// Newton/bisection iterations at most of [`beckmann_visible_slopes`] (the tests count
+/// them: a handful in practice).
+const SLOPE_MAX_ITER: usize = 24;
+/// Convergence tolerance of [`beckmann_visible_slopes`] in b = erf(x): Newton converges
+/// quadratically, so the last step leaves an error far below f32 resolution.
+const SLOPE_TOL: f32 = 1e-6;
+
+/// Residual of [`invert_slope_cdf`] that ends the iteration, relative to the CDF's range:
+/// a few f32 roundings of the CDF, whose noise a further Newton step could not beat where the
+/// density is small (near x̃ = cot θ).
+const SLOPE_CDF_EPS: f32 = 4e-7;
 
 /// Slopes (x̃, ỹ) of visible normals of the α = 1 Beckmann distribution for a direction
 /// (sin θ, 0, cos θ), the normal being (−x̃, −ỹ, 1) normalised. The visible slope density is
@@ -324,44 +336,61 @@ fn erfinv(y: f64) -> f64 {
 /// x̃ has the CDF F(x) = cos θ·(√π/2)·erfc(−x) + (sin θ/2)·e^{−x²} on x < cot θ, normalised
 /// by F(cot θ). F is inverted by Newton's method in b = erf(x), where dF/db = (√π/2)·(c − s·x)
 /// with c, s the cosine and sine, which is smooth and monotone, safeguarded by bisection.
-fn beckmann_visible_slopes(cos_t: f64, sin_t: f64, u: Vec2) -> (f64, f64) {
-    /// Newton/bisection iterations at most.
-    const MAX_ITER: usize = 60;
-    /// Convergence tolerance in b = erf(x).
-    const TOL: f64 = 1e-12;
-    let (c, s) = (cos_t.max(0.0), sin_t);
-    let cdf = |x: f64| c * 0.5 * SQRT_PI * erfc(-x) + 0.5 * s * (-x * x).exp();
-    // Upper end x_max = cot θ (+∞ at normal incidence, where erf(x_max) = 1).
+/// Single precision throughout: the CDF of the samples is within `tests::SLOPE_CDF_TOL` of
+/// the exact one (checked against a double-precision erf).
+fn beckmann_visible_slopes(cos_t: f32, sin_t: f32, u: Vec2) -> (f32, f32) {
+    let (b, _) = invert_slope_cdf(cos_t.max(0.0), sin_t, u.x);
+    (erfinv(b), erfinv(2.0 * u.y - 1.0))
+}
+
+/// b = erf(x̃) with F(x̃) = u·F(cot θ) (see [`beckmann_visible_slopes`]) for c = cos θ ≥ 0,
+/// s = sin θ, and the number of iterations taken.
+fn invert_slope_cdf(c: f32, s: f32, u: f32) -> (f32, usize) {
+    let half_c = 0.5 * SQRT_PI * c;
+    // Upper end x_max = cot θ (+∞ near normal incidence, where erf(x_max) = 1 and the mass
+    // beyond cot θ > 6 is below e^{−36}).
     let (b_max, norm) = if s * 6.0 < c {
-        (1.0, c * SQRT_PI)
+        (1.0, 2.0 * half_c)
     } else {
         let x_max = c / s;
-        (1.0 - erfc(x_max), cdf(x_max))
+        let b_max = 1.0 - erfc(x_max);
+        (
+            b_max,
+            half_c * (1.0 + b_max) + 0.5 * s * (-x_max * x_max).exp(),
+        )
     };
-    let target = f64::from(u.x) * norm;
-    let (mut lo, mut hi) = (-1.0_f64, b_max);
-    // Start at the median of the Gaussian-like shape, clamped into the bracket.
-    let mut b = (2.0 * f64::from(u.x) - 1.0).clamp(lo, hi);
-    for _ in 0..MAX_ITER {
+    let target = u * norm;
+    let (mut lo, mut hi) = (-1.0_f32, b_max);
+    // Initial guess: Mitsuba 3's fit (`microfacet.h`, `sample_visible_11`) of the inverse CDF,
+    // b = b_max − (1 + b_max)(1 − u)^p(θ), exact at normal incidence (p = 1: b = 2u − 1);
+    // about 2.5-3 iterations on average and at most 4 over θ and u (2u − 1 alone takes 4.4
+    // and 9 at grazing angles).
+    let theta = c.acos();
+    let p = 1.0 + theta * (-0.876 + theta * (0.4265 - 0.0594 * theta));
+    let mut b = (b_max - (1.0 + b_max) * (1.0 - u).powf(p)).clamp(lo, hi);
+    for it in 1..=SLOPE_MAX_ITER {
         let x = erfinv(b);
-        let g = cdf(x) - target;
+        let g = half_c * (1.0 + b) + 0.5 * s * (-x * x).exp() - target;
+        if g.abs() <= SLOPE_CDF_EPS * norm {
+            return (b, it);
+        }
         if g > 0.0 {
             hi = b;
         } else {
             lo = b;
         }
         let slope = 0.5 * SQRT_PI * (c - s * x);
-        let mut next = if slope > 0.0 { b - g / slope } else { f64::NAN };
-        if !(next > lo && next < hi) {
+        let mut next = if slope > 0.0 { b - g / slope } else { f32::NAN };
+        if !(next >= lo && next <= hi) {
             next = 0.5 * (lo + hi);
         }
-        let done = (next - b).abs() < TOL;
+        let done = (next - b).abs() < SLOPE_TOL || hi - lo < SLOPE_TOL;
         b = next;
         if done {
-            break;
+            return (b, it);
         }
     }
-    (erfinv(b), erfinv(2.0 * f64::from(u.y) - 1.0))
+    (b, SLOPE_MAX_ITER)
 }
 
 #[cfg(test)]
@@ -455,18 +484,119 @@ mod tests {
         assert!(worst < G1_APPROX_TOL, "{worst}");
     }
 
+    /// erf in double precision to ~1e-16 absolute: e^{−x²}·(2/√π)·Σ 2ⁿx^{2n+1}/(2n+1)!!
+    /// (Abramowitz & Stegun 7.1.6), a series of positive terms, so without cancellation.
+    fn erf_ref(x: f64) -> f64 {
+        if x.abs() > 6.5 {
+            return x.signum();
+        }
+        let (mut term, mut sum, mut n) = (x, x, 0.0);
+        while term.abs() > 1e-18 * sum.abs() {
+            n += 1.0;
+            term *= 2.0 * x * x / (2.0 * n + 1.0);
+            sum += term;
+        }
+        sum * (-x * x).exp() * 2.0 / std::f64::consts::PI.sqrt()
+    }
+
+    /// Largest |erf(erfinv(y)) − y| over f32 arguments in (−1, 1), erf in double precision.
+    pub(super) const ERFINV_MAX_ABS_ERR: f64 = 2e-7;
+    /// Largest relative error of the single-precision [`erfc`] on [−4, 9]: the fit's 1.2e-7
+    /// plus the f32 rounding of the exponent −z² + …, ~1.6e-5 at z = 9 where erfc ≈ 4e-37
+    /// (Λ and the slope CDF need absolute accuracy there).
+    const ERFC_MAX_REL_ERR: f64 = 2e-5;
+
     #[test]
     fn erf_helpers() {
-        // erfc(0.5) and erfc(2) to 8 digits (Abramowitz & Stegun, table 7.1).
-        assert!((erfc(0.5) - 0.479_500_122).abs() < 1e-7);
-        assert!((erfc(2.0) / 0.004_677_734_981 - 1.0).abs() < 1e-6);
-        assert!((erfc(-1.0) - (2.0 - 0.157_299_207)).abs() < 1e-7);
-        for i in 1..1000 {
-            let y = -1.0 + 2.0 * f64::from(i) / 1000.0;
-            let x = erfinv(y);
-            assert!(((1.0 - erfc(x)) - y).abs() < 1e-12, "erfinv({y}) = {x}");
+        // The reference against tabulated values (Abramowitz & Stegun, table 7.1).
+        assert!((erf_ref(0.5) - (1.0 - 0.479_500_122_186_95)).abs() < 1e-14);
+        assert!(((1.0 - erf_ref(2.0)) / 0.004_677_734_981_047_27 - 1.0).abs() < 1e-10);
+        let mut worst = 0.0f64;
+        for i in -4000..=9000 {
+            let x = f64::from(i) / 1000.0;
+            let e = f64::from(erfc(x as f32));
+            let r = if x > 3.0 {
+                // Continued fraction of erfc for large x (A&S 7.1.14), to 1e-12 relative here.
+                let mut f = 0.0;
+                for k in (1..=60).rev() {
+                    f = f64::from(k) / 2.0 / (x + f);
+                }
+                (-x * x).exp() / std::f64::consts::PI.sqrt() / (x + f)
+            } else {
+                1.0 - erf_ref(x)
+            };
+            worst = worst.max((e / r - 1.0).abs());
         }
+        eprintln!("erfc: max relative error {worst:.3e}");
+        assert!(worst < ERFC_MAX_REL_ERR, "{worst}");
+
+        let mut worst = (0.0f64, 0.0f32);
+        let mut check = |y: f32| {
+            let err = (erf_ref(f64::from(erfinv(y))) - f64::from(y)).abs();
+            if err > worst.0 {
+                worst = (err, y);
+            }
+        };
+        for i in -100_000..=100_000 {
+            check(i as f32 / 100_000.0 * ERFINV_MAX_ARG);
+        }
+        // The tails, down to the last f32 below 1.
+        for k in 1..=1000 {
+            let d = 10f32.powf(-7.3 * k as f32 / 1000.0);
+            check(1.0 - d);
+            check(d - 1.0);
+        }
+        eprintln!(
+            "erfinv: max |erf(erfinv(y)) − y| = {:.3e} at y = {}",
+            worst.0, worst.1
+        );
+        assert!(worst.0 < ERFINV_MAX_ABS_ERR, "{worst:?}");
+        assert_eq!(erfinv(0.0), 0.0);
+        assert!(erfinv(1.0).is_finite() && erfinv(-1.0) == -erfinv(1.0));
     }
+
+    /// Largest |F(x̃(u)) − u| of the slope sampler, F the exact normalised CDF of the visible
+    /// slopes (double-precision erf): the Kolmogorov distance between the distribution sampled
+    /// and the one [`MicrofacetDistribution::pdf`] states, at f32 resolution.
+    const SLOPE_CDF_TOL: f64 = 1e-6;
+    /// Largest iteration count of the slope CDF inversion over the test grid.
+    const SLOPE_ITER_MAX_SEEN: usize = 4;
+
+    #[test]
+    fn slope_sampler_inverts_its_cdf() {
+        let (mut worst, mut most, mut total, mut n) = (0.0f64, 0, 0, 0);
+        for ti in 0..=90 {
+            let theta = (f64::from(ti) * 0.999).to_radians();
+            let (c, s) = (theta.cos() as f32, theta.sin() as f32);
+            let (cd, sd) = (f64::from(c), f64::from(s));
+            let cdf =
+                |x: f64| cd * 0.5 * SQRT_PI_F64 * (1.0 + erf_ref(x)) + 0.5 * sd * (-x * x).exp();
+            let norm = if sd * 6.0 < cd {
+                cd * SQRT_PI_F64
+            } else {
+                cdf(cd / sd)
+            };
+            for ui in 0..=2000 {
+                let u = (ui as f32 / 2000.0).min(1.0 - f32::EPSILON / 2.0);
+                let (b, it) = invert_slope_cdf(c, s, u);
+                let x = f64::from(erfinv(b));
+                let err = (cdf(x) / norm - f64::from(u)).abs();
+                worst = worst.max(err);
+                most = most.max(it);
+                total += it;
+                n += 1;
+            }
+        }
+        eprintln!(
+            "slope sampler: max |F(x) − u| = {worst:.3e}, iterations mean {:.2}, max {most}",
+            total as f64 / f64::from(n)
+        );
+        assert!(worst < SLOPE_CDF_TOL, "{worst}");
+        assert!(most <= SLOPE_ITER_MAX_SEEN, "{most}");
+    }
+
+    /// √π in double precision.
+    const SQRT_PI_F64: f64 = 1.772_453_850_905_516;
 
     #[test]
     fn chi2_normal_sampling() {
