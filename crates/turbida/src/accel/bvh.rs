@@ -12,7 +12,7 @@
 //! the steps.
 
 use crate::math::{Bounds3, Ray, Vec3, Vec4, gamma};
-use crate::shape::{Shape, SurfaceHit};
+use crate::shape::{PrimitiveHit, Shape, SurfaceHit, Triangle};
 use std::sync::Arc;
 
 /// SAH bins per split (pbrt-v4 uses 12).
@@ -40,6 +40,20 @@ struct PrimRef {
     prim: u32,
 }
 
+/// [`PrimRef::prim`] of an analytic shape (sphere, rectangle, disk: one primitive, index 0),
+/// which is tested through its shape rather than as a [`Triangle`].
+const ANALYTIC: u32 = u32::MAX;
+
+/// A primitive in leaf order (44 bytes): for a mesh triangle, its vertex and edges gathered
+/// from the mesh at build time, so that testing a candidate reads this record alone rather
+/// than shape → index → vertex arrays; for an analytic shape (`r.prim` = [`ANALYTIC`]) an
+/// unused triangle.
+#[derive(Clone, Copy, Debug)]
+struct LeafPrim {
+    tri: Triangle,
+    r: PrimRef,
+}
+
 /// Build-time record of a primitive.
 #[derive(Clone, Copy)]
 struct BuildPrim {
@@ -49,7 +63,7 @@ struct BuildPrim {
 }
 
 /// A node of the 4-wide tree (128 bytes, two cache lines): lane `i` is child `i`'s box and,
-/// for `count[i] > 0`, a leaf of `count[i]` primitives from `child[i]` in `refs`, else the
+/// for `count[i] > 0`, a leaf of `count[i]` primitives from `child[i]` in `prims`, else the
 /// interior node `child[i]`. Lanes at or past `n` are unused and masked off.
 #[derive(Clone, Copy, Debug)]
 struct WideNode {
@@ -188,7 +202,8 @@ enum BuildNode {
 #[derive(Clone, Debug)]
 pub struct Aggregate {
     shapes: Vec<Arc<Shape>>,
-    refs: Vec<PrimRef>,
+    /// Primitives in leaf order.
+    prims: Vec<LeafPrim>,
     /// The 4-wide tree, root first (empty for an empty scene).
     nodes: Vec<WideNode>,
     /// Bounds of everything (the root's box, which no lane holds).
@@ -230,10 +245,29 @@ impl Aggregate {
             };
             flatten(&lanes, &mut nodes);
         }
-        let refs = prims.iter().map(|p| p.r).collect();
+        let prims = prims
+            .iter()
+            .map(|p| match &*shapes[p.r.shape as usize] {
+                Shape::Mesh(m) => LeafPrim {
+                    tri: m.triangle(p.r.prim),
+                    r: p.r,
+                },
+                _ => LeafPrim {
+                    tri: Triangle {
+                        p0: Vec3::ZERO,
+                        e1: Vec3::ZERO,
+                        e2: Vec3::ZERO,
+                    },
+                    r: PrimRef {
+                        shape: p.r.shape,
+                        prim: ANALYTIC,
+                    },
+                },
+            })
+            .collect();
         Self {
             shapes: shapes.to_vec(),
-            refs,
+            prims,
             nodes,
             bounds,
         }
@@ -251,13 +285,23 @@ impl Aggregate {
         &self.shapes
     }
 
-    /// Visit leaves the ray may reach, nearest first; `visit(prim_ref, t_max)` returns a new
+    /// The t-only test of primitive `p`: its triangle, or its analytic shape.
+    #[inline]
+    fn intersect_prim_t(&self, p: &LeafPrim, ray: &Ray, t_max: f32) -> Option<PrimitiveHit> {
+        if p.r.prim == ANALYTIC {
+            self.shapes[p.r.shape as usize].intersect_primitive_t(0, ray, t_max)
+        } else {
+            p.tri.intersect_t(ray, t_max)
+        }
+    }
+
+    /// Visit leaves the ray may reach, nearest first; `visit(prim, t_max)` returns a new
     /// `t_max` if it found a closer hit and `true` to stop.
     fn traverse(
         &self,
         ray: &Ray,
         mut t_max: f32,
-        mut visit: impl FnMut(PrimRef, f32) -> (f32, bool),
+        mut visit: impl FnMut(&LeafPrim, f32) -> (f32, bool),
     ) {
         if self.nodes.is_empty() || self.bounds.intersect(ray.o, ray.d.recip(), t_max).is_none() {
             return;
@@ -282,8 +326,8 @@ impl Aggregate {
             }
             if e.count > 0 {
                 let first = e.child as usize;
-                for r in &self.refs[first..first + usize::from(e.count)] {
-                    let (t, stop) = visit(*r, t_max);
+                for p in &self.prims[first..first + usize::from(e.count)] {
+                    let (t, stop) = visit(p, t_max);
                     if stop {
                         return;
                     }
@@ -333,19 +377,20 @@ impl Aggregate {
     #[must_use]
     pub fn intersect(&self, ray: &Ray, t_max: f32) -> Option<(u32, SurfaceHit)> {
         let mut best = None;
-        self.traverse(ray, t_max, |r, t_max| {
-            match self.shapes[r.shape as usize].intersect_primitive_t(r.prim, ray, t_max) {
+        self.traverse(ray, t_max, |p, t_max| {
+            match self.intersect_prim_t(p, ray, t_max) {
                 Some(h) => {
-                    best = Some((r, h));
+                    best = Some((p.r, h));
                     (h.t, false)
                 }
                 None => (t_max, false),
             }
         });
         let (r, h) = best?;
+        let prim = if r.prim == ANALYTIC { 0 } else { r.prim };
         Some((
             r.shape,
-            self.shapes[r.shape as usize].surface_hit(r.prim, ray, h),
+            self.shapes[r.shape as usize].surface_hit(prim, ray, h),
         ))
     }
 
@@ -353,10 +398,8 @@ impl Aggregate {
     #[must_use]
     pub fn occluded(&self, ray: &Ray, t_max: f32) -> bool {
         let mut hit = false;
-        self.traverse(ray, t_max, |r, t_max| {
-            hit = self.shapes[r.shape as usize]
-                .intersect_primitive_t(r.prim, ray, t_max)
-                .is_some();
+        self.traverse(ray, t_max, |p, t_max| {
+            hit = self.intersect_prim_t(p, ray, t_max).is_some();
             (t_max, hit)
         });
         hit
@@ -588,6 +631,23 @@ mod tests {
             }
         }
         best
+    }
+
+    #[test]
+    fn record_sizes() {
+        // The memory per primitive stated in the docs: a leaf record, and per wide node.
+        assert_eq!(std::mem::size_of::<LeafPrim>(), 44);
+        assert_eq!(std::mem::size_of::<WideNode>(), 128);
+        let shapes = random_scene(&mut Pcg32::new(SEED, 0), 20_000, 0.1, 0);
+        let agg = Aggregate::new(&shapes);
+        let per_prim = (agg.prims.len() * std::mem::size_of::<LeafPrim>()
+            + agg.nodes.len() * std::mem::size_of::<WideNode>()) as f64
+            / agg.prims.len() as f64;
+        eprintln!(
+            "{} primitives, {} wide nodes: {per_prim:.1} bytes per primitive",
+            agg.prims.len(),
+            agg.nodes.len()
+        );
     }
 
     #[test]

@@ -21,6 +21,54 @@ pub struct TriangleMesh {
     flip_normals: bool,
 }
 
+/// A triangle as the intersection test reads it: vertex p0 and edges e1 = p1 − p0,
+/// e2 = p2 − p0 (36 bytes). The BVH keeps these in leaf order, so that a candidate test reads
+/// one contiguous record instead of the mesh's index and vertex arrays; the edges are the
+/// same f32 differences [`TriangleMesh::intersect_triangle_t`] takes, so both give the same
+/// bits.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Triangle {
+    /// First vertex.
+    pub p0: Vec3,
+    /// p1 − p0.
+    pub e1: Vec3,
+    /// p2 − p0.
+    pub e2: Vec3,
+}
+
+impl Triangle {
+    /// Möller–Trumbore intersection for t in (0, `t_max`): t and the barycentrics (b1, b2).
+    #[must_use]
+    #[inline]
+    pub fn intersect_t(&self, ray: &Ray, t_max: f32) -> Option<PrimitiveHit> {
+        let (p0, e1, e2) = (self.p0, self.e1, self.e2);
+        let pvec = ray.d.cross(e2);
+        let det = e1.dot(pvec);
+        if det == 0.0 || !det.is_finite() {
+            return None;
+        }
+        let inv_det = 1.0 / det;
+        let tvec = ray.o - p0;
+        let b1 = tvec.dot(pvec) * inv_det;
+        if !(0.0..=1.0).contains(&b1) {
+            return None;
+        }
+        let qvec = tvec.cross(e1);
+        let b2 = ray.d.dot(qvec) * inv_det;
+        if b2 < 0.0 || b1 + b2 > 1.0 {
+            return None;
+        }
+        let t = e2.dot(qvec) * inv_det;
+        if !(t > 0.0 && t < t_max) {
+            return None;
+        }
+        Some(PrimitiveHit {
+            t,
+            st: Vec2::new(b1, b2),
+        })
+    }
+}
+
 impl TriangleMesh {
     /// A mesh from object-space data, transformed to render space by `to_world`.
     ///
@@ -322,37 +370,24 @@ impl TriangleMesh {
         (p, ng, ns, uv, dpdu)
     }
 
+    /// Triangle `i` as its first vertex and two edges, what [`Triangle::intersect_t`] needs.
+    #[must_use]
+    #[inline]
+    pub fn triangle(&self, i: u32) -> Triangle {
+        let [p0, p1, p2] = self.corners(i);
+        Triangle {
+            p0,
+            e1: p1 - p0,
+            e2: p2 - p0,
+        }
+    }
+
     /// Möller–Trumbore intersection with triangle `i` for t in (0, `t_max`): t and the
     /// barycentrics (b1, b2).
     #[must_use]
     #[inline]
     pub fn intersect_triangle_t(&self, i: u32, ray: &Ray, t_max: f32) -> Option<PrimitiveHit> {
-        let [p0, p1, p2] = self.corners(i);
-        let (e1, e2) = (p1 - p0, p2 - p0);
-        let pvec = ray.d.cross(e2);
-        let det = e1.dot(pvec);
-        if det == 0.0 || !det.is_finite() {
-            return None;
-        }
-        let inv_det = 1.0 / det;
-        let tvec = ray.o - p0;
-        let b1 = tvec.dot(pvec) * inv_det;
-        if !(0.0..=1.0).contains(&b1) {
-            return None;
-        }
-        let qvec = tvec.cross(e1);
-        let b2 = ray.d.dot(qvec) * inv_det;
-        if b2 < 0.0 || b1 + b2 > 1.0 {
-            return None;
-        }
-        let t = e2.dot(qvec) * inv_det;
-        if !(t > 0.0 && t < t_max) {
-            return None;
-        }
-        Some(PrimitiveHit {
-            t,
-            st: Vec2::new(b1, b2),
-        })
+        self.triangle(i).intersect_t(ray, t_max)
     }
 
     /// The surface hit of triangle `i` at a [`TriangleMesh::intersect_triangle_t`] result.

@@ -17,7 +17,7 @@ mod rectangle;
 mod sphere;
 
 pub use disk::Disk;
-pub use mesh::TriangleMesh;
+pub use mesh::{Triangle, TriangleMesh};
 pub use rectangle::Rectangle;
 pub use sphere::Sphere;
 
