@@ -254,9 +254,11 @@ fn beckmann_lambda(a: f32) -> f32 {
 /// √π.
 const SQRT_PI: f32 = 1.772_453_9;
 
-/// Complementary error function with fractional error < 1.2·10⁻⁷ everywhere (the Chebyshev
-/// fit of Press et al., "Numerical Recipes", §6.2, `erfcc`), evaluated in single precision:
-/// accurate in both tails, which Λ and the slope CDF below need.
+/// Complementary error function by the Chebyshev fit of Press et al. ("Numerical Recipes",
+/// §6.2, `erfcc`; fractional error < 1.2·10⁻⁷ everywhere in exact arithmetic), evaluated in
+/// single precision: accurate in both tails, which Λ and the slope CDF below need (the f32
+/// rounding of the exponent −z² + … adds up to 2·10⁻⁵ relative error far out, near z = 9
+/// where erfc ≈ 4·10⁻³⁷).
 fn erfc(x: f32) -> f32 {
     let z = x.abs();
     let t = 1.0 / (1.0 + 0.5 * z);
