@@ -28,6 +28,8 @@ import sys
 import time
 from pathlib import Path
 
+from _common import turbida_bin
+
 import numpy as np
 
 REPO = Path(__file__).resolve().parent.parent
@@ -93,17 +95,6 @@ def reference(res: int, ref_spp: int, max_depth: int, variant: str) -> np.ndarra
     print(f"  reference took {dt:.1f} s", flush=True)
     np.save(path, img)
     return img
-
-
-def turbida_bin() -> str:
-    env = os.environ.get("TURBIDA_BIN")
-    if env:
-        return env
-    for sub in ("release", "debug"):
-        p = REPO / "target" / sub / "turbida"
-        if p.is_file():
-            return str(p)
-    raise SystemExit("no turbida binary (set TURBIDA_BIN)")
 
 
 def turbida_cli_render(res: int, spp: int, max_depth: int, seed: int):

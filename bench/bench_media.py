@@ -50,6 +50,8 @@ import sys
 import time
 from pathlib import Path
 
+from _common import turbida_bin
+
 import numpy as np
 
 REPO = Path(__file__).resolve().parent.parent
@@ -270,17 +272,6 @@ def thread_scaling(sc: Scene, spp: int, repeats: int) -> dict:
             all_times[th].append(dt)
     return {"scene": sc.name, "spp": spp, "repeats": repeats, "t1": best[1], "t2": best[2], "t_all": best[None],
             "speedup": best[1] / best[2], "times_1": all_times[1], "times_2": all_times[2], "times_all": all_times[None]}
-
-
-def turbida_bin() -> str:
-    env = os.environ.get("TURBIDA_BIN")
-    if env:
-        return env
-    for sub in ("release", "debug"):
-        p = REPO / "target" / sub / "turbida"
-        if p.is_file():
-            return str(p)
-    raise SystemExit("no turbida binary (set TURBIDA_BIN)")
 
 
 def peak_rss_kib(cmd: list[str]) -> tuple[int, int, float]:
