@@ -325,12 +325,20 @@ pub fn volpath_li(
     l
 }
 
-/// Mitsuba's Russian roulette on the MIS-normalised throughput `rr_beta` (times η²): survive
-/// with probability q = min(max_λ rr_beta, 0.95); returns q, or `None` when the path ends.
+/// Russian roulette on the MIS-normalised throughput `rr_beta` (times η²): survive with
+/// probability q = min(max_λ rr_beta, [`RR_MAX_SURVIVAL`]); returns q, or `None` when the
+/// path ends.
 fn russian_roulette(rr_beta: SampledSpectrum, u: f32) -> Option<f32> {
-    let q = rr_beta.max_component().min(0.95);
+    let q = rr_beta.max_component().min(RR_MAX_SURVIVAL);
     (u < q).then_some(q)
 }
+
+/// Cap of the survival probability. Mitsuba caps at 0.95, which kills 5 % of the paths per
+/// vertex even at throughput 1: in a high-albedo medium (clouds, a = 0.99 slabs of optical
+/// depth 16) the few long diffusion paths that survive then carry weights 0.95⁻ⁿ, and T of
+/// the τ = 16 slab had an 11 % standard error. pbrt-v4 survives with probability rrBeta
+/// itself; the cap below 1 only keeps albedo-1 media with unbounded `max_depth` finite.
+const RR_MAX_SURVIVAL: f32 = 0.999;
 
 /// Direct light at a medium vertex (`eval(wi) = (phase value, phase pdf)`).
 #[allow(clippy::too_many_arguments)]
