@@ -307,7 +307,7 @@ pub fn volpath_li(
         }
         ray = Ray::new(offset_ray_origin(hit.p, hit.ng, wi_world), wi_world);
 
-        // ---- Russian roulette (Mitsuba's rule on the MIS-normalised throughput) --------------
+        // ---- Russian roulette on the MIS-normalised throughput (see `russian_roulette`) -------
         // Mitsuba's volpath starts it after `rr_depth` real events (`depth > rr_depth`, unlike
         // its path tracer's `>=`): with the peer scenes' max_depth 6 and rr_depth 5 it never
         // plays, and playing it at depth 5 multiplied rare caustic paths (a medium vertex,
