@@ -28,36 +28,19 @@ import sys
 import time
 from pathlib import Path
 
-from _common import turbida_bin
+from _common import mitsuba_variants, turbida_bin
 
 import numpy as np
 
 REPO = Path(__file__).resolve().parent.parent
 SCENE = REPO / "scenes" / "cornell_box.xml"
 RESULTS = REPO / "bench" / "results"
-LLVM19 = "/usr/lib/x86_64-linux-gnu/libLLVM.so.19.1"
 REF_SEED = 12345
 BENCH_SEED = 1
 
 
 def rmse(a: np.ndarray, b: np.ndarray) -> float:
     return float(np.sqrt(np.mean((np.asarray(a, np.float64) - np.asarray(b, np.float64)) ** 2)))
-
-
-def mitsuba_variants() -> list[str]:
-    import mitsuba as mi
-
-    if "DRJIT_LIBLLVM_PATH" not in os.environ and os.path.exists(LLVM19):
-        os.environ["DRJIT_LIBLLVM_PATH"] = LLVM19
-    out = []
-    for v in ("llvm_ad_spectral", "scalar_spectral"):
-        try:
-            mi.set_variant(v)
-            mi.load_dict({"type": "sphere"})
-            out.append(v)
-        except Exception as e:  # noqa: BLE001
-            print(f"(Mitsuba variant {v} unavailable: {e})", file=sys.stderr)
-    return out
 
 
 def mitsuba_render(
@@ -123,7 +106,7 @@ def main() -> None:
                     help="time the turbida CLI binary ($TURBIDA_BIN or target/release/turbida) instead of the module")
     args = ap.parse_args()
 
-    variants = mitsuba_variants()
+    variants = mitsuba_variants(["llvm_ad_spectral", "scalar_spectral"])
     if not variants:
         raise SystemExit("no Mitsuba spectral variant works")
     ref = reference(args.res, args.ref_spp, args.max_depth, variants[0])

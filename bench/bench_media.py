@@ -50,7 +50,7 @@ import sys
 import time
 from pathlib import Path
 
-from _common import turbida_bin
+from _common import mitsuba_variants, turbida_bin
 
 import numpy as np
 
@@ -60,7 +60,6 @@ RESULTS = REPO / "bench" / "results"
 REF_CACHE = RESULTS / "media_refs"
 TEST_REFS = REPO / "tests" / "refs" / "media"
 TMP = Path("/tmp/turbida_bench_media")
-LLVM19 = "/usr/lib/x86_64-linux-gnu/libLLVM.so.19.1"
 OWN_SCENES = ["homogeneous_box", "hg_sphere_sun", "hetero_cloud", "chromatic_medium"]
 PEER_SUBDIR = ("tests", "scenes", "participating_media")
 REF_SEED = 50_000  # far from the bench seed and from tests/refs' seeds 0..15 (only matters per scene)
@@ -118,22 +117,6 @@ def collect_scenes(args) -> list[Scene]:
 
 
 # --- Mitsuba ------------------------------------------------------------------------------------
-
-
-def mitsuba_variants(requested: list[str]) -> list[str]:
-    import mitsuba as mi
-
-    if "DRJIT_LIBLLVM_PATH" not in os.environ and os.path.exists(LLVM19):
-        os.environ["DRJIT_LIBLLVM_PATH"] = LLVM19
-    out = []
-    for v in requested:
-        try:
-            mi.set_variant(v)
-            mi.load_dict({"type": "sphere"})
-            out.append(v)
-        except Exception as e:  # noqa: BLE001
-            print(f"(Mitsuba variant {v} unavailable: {e})", file=sys.stderr)
-    return out
 
 
 def mitsuba_scene(sc: Scene, variant: str, spp: int | None = None):
