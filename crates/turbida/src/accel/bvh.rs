@@ -210,6 +210,25 @@ pub struct Aggregate {
     bounds: Bounds3,
 }
 
+/// The closest hit of [`Aggregate::intersect_t`]: enough to build its [`SurfaceHit`] later.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct ClosestHit {
+    /// Shape index.
+    pub shape: u32,
+    /// Primitive within the shape (0 for analytic shapes).
+    pub prim: u32,
+    /// Distance and shape-specific coordinates.
+    pub hit: PrimitiveHit,
+}
+
+impl ClosestHit {
+    /// Ray parameter of the hit.
+    #[must_use]
+    pub fn t(&self) -> f32 {
+        self.hit.t
+    }
+}
+
 impl Aggregate {
     /// Build over every primitive of `shapes`; primitives with empty or non-finite bounds
     /// are skipped. Large sub-trees build in parallel (rayon).
@@ -376,6 +395,15 @@ impl Aggregate {
     /// Candidates are tested for t alone; the [`SurfaceHit`] is built once, for the closest.
     #[must_use]
     pub fn intersect(&self, ray: &Ray, t_max: f32) -> Option<(u32, SurfaceHit)> {
+        let hit = self.intersect_t(ray, t_max)?;
+        Some((hit.shape, self.surface_hit(ray, &hit)))
+    }
+
+    /// Closest hit with t in (0, `t_max`), without its [`SurfaceHit`]: a volumetric path
+    /// needs only the distance to bound its free flight, and most flights in a dense medium
+    /// end before the surface (building the hit was 8 % of a cloud render).
+    #[must_use]
+    pub fn intersect_t(&self, ray: &Ray, t_max: f32) -> Option<ClosestHit> {
         let mut best = None;
         self.traverse(ray, t_max, |p, t_max| {
             match self.intersect_prim_t(p, ray, t_max) {
@@ -387,11 +415,17 @@ impl Aggregate {
             }
         });
         let (r, h) = best?;
-        let prim = if r.prim == ANALYTIC { 0 } else { r.prim };
-        Some((
-            r.shape,
-            self.shapes[r.shape as usize].surface_hit(prim, ray, h),
-        ))
+        Some(ClosestHit {
+            shape: r.shape,
+            prim: if r.prim == ANALYTIC { 0 } else { r.prim },
+            hit: h,
+        })
+    }
+
+    /// The full hit of an [`Aggregate::intersect_t`] result, for the same `ray`.
+    #[must_use]
+    pub fn surface_hit(&self, ray: &Ray, hit: &ClosestHit) -> SurfaceHit {
+        self.shapes[hit.shape as usize].surface_hit(hit.prim, ray, hit.hit)
     }
 
     /// Whether anything is hit with t in (0, `t_max`).

@@ -2,4 +2,4 @@
 
 mod bvh;
 
-pub use bvh::Aggregate;
+pub use bvh::{Aggregate, ClosestHit};

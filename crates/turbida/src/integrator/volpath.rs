@@ -76,13 +76,14 @@ pub fn volpath_li(
     };
 
     loop {
-        let hit = scene.aggregate.intersect(&ray, t_max);
+        // The surface itself is built only if the flight reaches it.
+        let hit = scene.aggregate.intersect_t(&ray, t_max);
         // ---- Transport through the current medium up to the next surface --------------------
         if let Some(mi) = medium {
             let inst = &scene.media[mi as usize];
             let mut scattered: Option<Ray> = None;
             let mut terminated = false;
-            let seg_t_max = hit.as_ref().map_or(t_max, |(_, h)| h.t);
+            let seg_t_max = hit.as_ref().map_or(t_max, crate::accel::ClosestHit::t);
             let u0 = sampler.get_1d();
             let t_maj = sample_t_maj(
                 &ray,
@@ -207,7 +208,7 @@ pub fn volpath_li(
         }
 
         // ---- Escape: infinite lights ---------------------------------------------------------
-        let Some((shape_id, hit)) = hit else {
+        let Some(closest) = hit else {
             if !(depth == 0 && settings.hide_emitters) {
                 for &li in &scene.infinite_lights {
                     let light = &scene.lights[li as usize];
@@ -225,6 +226,8 @@ pub fn volpath_li(
             }
             break;
         };
+        let shape_id = closest.shape;
+        let hit = scene.aggregate.surface_hit(&ray, &closest);
         t_max = f32::INFINITY;
         let info = &scene.shape_info[shape_id as usize];
 
@@ -479,10 +482,10 @@ fn shadow_contribution(
         let dir = d / dist;
         let ray = Ray::new(o, dir);
         let seg = dist * (1.0 - 1e-4);
-        let hit = scene.aggregate.intersect(&ray, seg);
+        let hit = scene.aggregate.intersect_t(&ray, seg);
         if let Some(mi) = medium {
             let inst = &scene.media[mi as usize];
-            let t_end = hit.as_ref().map_or(seg, |(_, h)| h.t);
+            let t_end = hit.as_ref().map_or(seg, crate::accel::ClosestHit::t);
             let u = rng.uniform();
             let t_maj = sample_t_maj(
                 &ray,
@@ -520,8 +523,9 @@ fn shadow_contribution(
         if t_ray.is_zero() || !t_ray.is_finite() {
             return SampledSpectrum::ZERO;
         }
-        let Some((shape_id, h)) = hit else { break };
-        let info = &scene.shape_info[shape_id as usize];
+        let Some(closest) = hit else { break };
+        let h = scene.aggregate.surface_hit(&ray, &closest);
+        let info = &scene.shape_info[closest.shape as usize];
         let material = &scene.materials[info.material as usize];
         if !material.is_null() {
             let frame = Frame::from_zx(h.ns, h.dpdu);
