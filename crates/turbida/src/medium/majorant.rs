@@ -25,6 +25,12 @@ pub struct MajorantGrid {
     res: [usize; 3],
     bounds: Bounds3,
     values: Vec<f32>,
+    /// Per cell, the Chebyshev distance in cells to the nearest cell with a bound > 0 (0 for
+    /// such a cell, capped at 255): every cell within `empty_dist − 1` of an empty cell is
+    /// empty too, so the DDA can jump that far at once (empty-space skipping with a distance
+    /// field, Cohen & Sheffer 1994, "Proximity clouds"). A sparse cloud spent 2/3 of its DDA
+    /// steps in empty cells.
+    empty_dist: Vec<u8>,
 }
 
 impl MajorantGrid {
@@ -56,10 +62,12 @@ impl MajorantGrid {
                 }
             }
         }
+        let empty_dist = chebyshev_distance_to_nonzero(res, &values);
         Ok(Self {
             res,
             bounds,
             values,
+            empty_dist,
         })
     }
     /// The majorant grid of a voxel grid on the unit cube as the trilinear (or nearest)
@@ -103,10 +111,17 @@ impl MajorantGrid {
     /// Heap bytes held.
     #[must_use]
     pub fn heap_bytes(&self) -> usize {
-        self.values.capacity() * std::mem::size_of::<f32>()
+        self.values.capacity() * std::mem::size_of::<f32>() + self.empty_dist.capacity()
+    }
+    /// Chebyshev distance (cells) from cell (x, y, z) to the nearest non-empty cell, capped
+    /// at 255; 0 for a non-empty cell.
+    #[must_use]
+    pub fn empty_distance(&self, x: usize, y: usize, z: usize) -> u8 {
+        self.empty_dist[(z * self.res[1] + y) * self.res[0] + x]
     }
     /// A DDA through the grid for a medium-space `ray` over `[0, t_max]`, with segment
-    /// majorants `sigma_t · cell`. Empty if the ray misses the bounds.
+    /// majorants `sigma_t · cell`. Empty if the ray misses the bounds. Cells whose bound is 0
+    /// are skipped (no segment: σt = 0 there), unless [`DdaIter::keep_empty_cells`].
     #[must_use]
     pub fn dda(&self, ray: &Ray, t_max: f32, sigma_t: SampledSpectrum) -> DdaIter<'_> {
         DdaIter::new(self, ray, t_max, sigma_t)
@@ -128,6 +143,8 @@ pub struct DdaIter<'a> {
     voxel: [i32; 3],
     head: Option<MajorantSegment>,
     tail: [Option<MajorantSegment>; 2],
+    /// Jump over empty cells instead of yielding zero-majorant segments.
+    skip_empty: bool,
 }
 
 impl<'a> DdaIter<'a> {
@@ -145,6 +162,7 @@ impl<'a> DdaIter<'a> {
             voxel: [0; 3],
             head: None,
             tail: [None, None],
+            skip_empty: true,
         };
         let Some((t0, t1)) = grid.bounds.intersect(ray.o, ray.d.recip(), t_max) else {
             return it;
@@ -193,6 +211,17 @@ impl<'a> DdaIter<'a> {
         self.tail = tail;
         self
     }
+    /// Yield every cell, empty ones as zero-majorant segments, so the segments tile the box:
+    /// needed when a null density is added to every segment.
+    #[must_use]
+    pub fn keep_empty_cells(mut self) -> Self {
+        self.skip_empty = false;
+        self
+    }
+    /// Set [`DdaIter::keep_empty_cells`] in place.
+    pub(crate) fn set_keep_empty_cells(&mut self) {
+        self.skip_empty = false;
+    }
     /// The parametric interval the DDA itself covers (`t0 >= t1` when it is empty).
     #[must_use]
     pub(crate) fn dda_range(&self) -> (f32, f32) {
@@ -202,6 +231,9 @@ impl<'a> DdaIter<'a> {
     fn next_cell(&mut self) -> Option<MajorantSegment> {
         // Which axis is crossed first: index a table with the three pairwise comparisons.
         const CMP_TO_AXIS: [usize; 8] = [2, 1, 2, 1, 2, 2, 0, 0];
+        if self.skip_empty {
+            self.skip_empty_cells()?;
+        }
         if self.t_min >= self.t_max {
             return None;
         }
@@ -227,6 +259,101 @@ impl<'a> DdaIter<'a> {
         self.next_crossing[axis] += self.delta_t[axis];
         Some(seg)
     }
+
+    /// Advance past empty cells to the next non-empty one; `None` once the ray leaves the
+    /// grid or reaches `t_max` in empty space.
+    ///
+    /// In an empty cell at distance d from the nearest non-empty cell, the cube of cells
+    /// within r = d − 1 is empty, and the ray leaves that cube at the first of its far-face
+    /// crossings `next_crossing[a] + r·delta_t[a]`. Every axis then advances by the number of
+    /// its crossings up to there (r + 1 for the axis that leaves first). With r = 0 this is
+    /// one ordinary DDA step. A crossing count off by one from rounding (a ray within ulps of
+    /// a cell edge) puts the next crossing within ulps too, as the plain DDA's rounding does.
+    fn skip_empty_cells(&mut self) -> Option<()> {
+        loop {
+            if self.t_min >= self.t_max {
+                return None;
+            }
+            let [x, y, z] = self.voxel.map(|v| v as usize);
+            let d = self.grid.empty_distance(x, y, z);
+            if d == 0 {
+                return Some(());
+            }
+            let r = f32::from(d - 1);
+            let mut t_skip = f32::INFINITY;
+            let mut first = 0;
+            for a in 0..3 {
+                if self.next_crossing[a].is_finite() {
+                    let t = self.next_crossing[a] + r * self.delta_t[a];
+                    if t < t_skip {
+                        t_skip = t;
+                        first = a;
+                    }
+                }
+            }
+            if t_skip >= self.t_max {
+                return None;
+            }
+            for a in 0..3 {
+                let nc = self.next_crossing[a];
+                let k = if a == first {
+                    u32::from(d)
+                } else if nc.is_finite() && nc <= t_skip {
+                    // floor() of a finite, non-negative ratio, then capped at d.
+                    (((t_skip - nc) / self.delta_t[a]) as u32 + 1).min(u32::from(d))
+                } else {
+                    0
+                };
+                if k > 0 {
+                    self.voxel[a] += self.step[a] * k as i32;
+                    self.next_crossing[a] = nc + k as f32 * self.delta_t[a];
+                    if !(0..self.grid.res[a] as i32).contains(&self.voxel[a]) {
+                        self.t_min = self.t_max;
+                        return None;
+                    }
+                }
+            }
+            self.t_min = t_skip;
+        }
+    }
+}
+
+/// For each cell, the Chebyshev distance in cells to the nearest cell with a value > 0,
+/// capped at 255 (0 for such a cell; 255 everywhere if there is none). The L∞ distance
+/// transform is separable: a min over x of |Δx|, then of max(|Δy|, ·) over y, then over z.
+fn chebyshev_distance_to_nonzero(res: [usize; 3], values: &[f32]) -> Vec<u8> {
+    const FAR: u32 = 255;
+    let [nx, ny, nz] = res;
+    let idx = |x: usize, y: usize, z: usize| (z * ny + y) * nx + x;
+    let mut d: Vec<u32> = values
+        .iter()
+        .map(|&v| if v > 0.0 { 0 } else { FAR })
+        .collect();
+    // One 1D pass along an axis: d'(i) = min_j max(|i − j|, d(j)).
+    let mut line = Vec::new();
+    let mut pass = |len: usize,
+                    at: &dyn Fn(usize, usize, usize) -> usize,
+                    d: &mut Vec<u32>,
+                    o1: usize,
+                    o2: usize| {
+        for a in 0..o1 {
+            for b in 0..o2 {
+                line.clear();
+                line.extend((0..len).map(|i| d[at(i, a, b)]));
+                for i in 0..len {
+                    let best = (0..len)
+                        .map(|j| (i.abs_diff(j) as u32).max(line[j]))
+                        .min()
+                        .unwrap_or(FAR);
+                    d[at(i, a, b)] = best.min(FAR);
+                }
+            }
+        }
+    };
+    pass(nx, &|i, a, b| idx(i, a, b), &mut d, ny, nz);
+    pass(ny, &|i, a, b| idx(a, i, b), &mut d, nx, nz);
+    pass(nz, &|i, a, b| idx(a, b, i), &mut d, nx, ny);
+    d.into_iter().map(|v| v as u8).collect()
 }
 
 impl Iterator for DdaIter<'_> {

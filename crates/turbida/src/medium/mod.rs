@@ -126,6 +126,10 @@ impl<'a> MajorantIter<'a> {
     #[must_use]
     pub fn with_null_density(mut self, sigma_n: SampledSpectrum) -> Self {
         self.sigma_n = sigma_n;
+        // Empty cells carry σ_n too, so they must be yielded.
+        if let (MajorantSource::Dda(it), false) = (&mut self.source, sigma_n.is_zero()) {
+            it.set_keep_empty_cells();
+        }
         self
     }
 }

@@ -1,5 +1,5 @@
 //! Medium tests: majorants bound σt everywhere (fixed-seed property tests), DDA segments tile
-//! the ray, `.vol` reading against the Mitsuba test data, validation errors, memory.
+//! the ray (or skip only empty space), `.vol` reading against the Mitsuba test data, validation errors, memory.
 
 use super::*;
 use crate::math::{Bounds3, Ray, Transform};
@@ -43,22 +43,37 @@ fn random_ray(rng: &mut Pcg32, lo: f32, hi: f32) -> Ray {
     Ray::new(o, d)
 }
 
-/// Over random rays, every DDA segment must (a) tile `[first t_min, last t_max]` in order and
-/// (b) bound σt at random points inside it, at every wavelength.
+/// Over random rays, the majorant segments must (a) come in order without overlap, (b) bound
+/// σt at random points inside them, at every wavelength, and (c) leave out only parts of
+/// `[0, t_max]` where σt = 0 (skipped empty cells, space outside the medium), checked at
+/// random points of every gap.
 fn check_majorants(name: &str, m: &Medium, lo: f32, hi: f32, t_max: f32) -> usize {
     let mut rng = Pcg32::new(SEED, 11);
     let mut checked = 0;
     for _ in 0..N_RAYS {
         let ray = random_ray(&mut rng, lo, hi);
-        let mut prev: Option<MajorantSegment> = None;
+        let mut prev_end = 0.0_f32;
+        let mut check_gap = |rng: &mut Pcg32, t0: f32, t1: f32| {
+            for _ in 0..N_POINTS_PER_SEGMENT {
+                let t = t0 + rng.uniform() * (t1.min(1e3) - t0);
+                let sigma_t = m.sample_point(ray.at(t), &wl()).sigma_t();
+                assert!(
+                    sigma_t.is_zero(),
+                    "{name}: σt {sigma_t:?} > 0 at t {t}, in a gap [{t0}, {t1}] of the segments"
+                );
+            }
+        };
         for seg in m.majorants(&ray, t_max, &wl()) {
             assert!(seg.t_min < seg.t_max, "{name}: empty segment {seg:?}");
             assert!(seg.t_max <= t_max, "{name}: segment past t_max {seg:?}");
-            if let Some(p) = prev {
-                assert_eq!(
-                    p.t_max, seg.t_min,
-                    "{name}: gap or overlap between {p:?} and {seg:?}"
-                );
+            assert!(
+                seg.t_min >= prev_end,
+                "{name}: {seg:?} overlaps the previous segment (ending at {prev_end})"
+            );
+            // A gap: shrink it by a relative 1e-5 so that cell-edge rounding does not count.
+            let pad = 1e-5 * seg.t_min.abs().max(1.0);
+            if seg.t_min - prev_end > 2.0 * pad {
+                check_gap(&mut rng, prev_end + pad, seg.t_min - pad);
             }
             for _ in 0..N_POINTS_PER_SEGMENT {
                 let t = seg.t_min + rng.uniform() * (seg.t_max.min(1e3) - seg.t_min);
@@ -73,7 +88,11 @@ fn check_majorants(name: &str, m: &Medium, lo: f32, hi: f32, t_max: f32) -> usiz
                 }
                 checked += 1;
             }
-            prev = Some(seg);
+            prev_end = seg.t_max;
+        }
+        if prev_end < t_max {
+            let pad = 1e-5 * prev_end.abs().max(1.0);
+            check_gap(&mut rng, prev_end + pad, t_max);
         }
     }
     assert!(
@@ -473,7 +492,6 @@ fn emission_follows_pbrt_and_is_reported() {
 }
 
 #[test]
-#[ignore = "needs the spectral branch's Planck implementation of Spectrum::Blackbody (stub now)"]
 fn fire_is_red_not_blue() {
     let e = Emission::temperature(
         VoxelGrid::new("t", [1, 1, 1], vec![1500.0]).unwrap(),
@@ -506,7 +524,8 @@ fn memory_of_a_256_cubed_grid_medium() {
         grid_bytes >> 20,
         m.heap_bytes()
     );
-    assert_eq!(majorant_bytes, 16 * 16 * 16 * 4);
+    // 16³ f32 bounds plus their u8 empty-space distances.
+    assert_eq!(majorant_bytes, 16 * 16 * 16 * (4 + 1));
     assert_eq!(m.heap_bytes(), grid_bytes + majorant_bytes);
 }
 
@@ -573,4 +592,117 @@ fn rgb_albedo_grid_is_unbounded_and_keeps_sigma_t() {
     for k in 0..4 {
         assert!((mp.sigma_t()[k] - 2.0).abs() < 1e-5, "{:?}", mp.sigma_t());
     }
+}
+
+/// A sparse majorant grid: cells are empty except a few blobs.
+fn sparse_grid() -> MajorantGrid {
+    MajorantGrid::from_cell_bound(
+        [16, 12, 9],
+        Bounds3::new(Vec3::new(-1.0, 0.0, 2.0), Vec3::new(2.0, 1.0, 3.0)),
+        |b| {
+            let c = b.centroid();
+            let blob = |q: Vec3, r: f32| f32::from(u8::from((c - q).length() < r));
+            blob(Vec3::new(0.0, 0.5, 2.5), 0.3) + 2.0 * blob(Vec3::new(1.5, 0.2, 2.2), 0.2)
+        },
+    )
+    .unwrap()
+}
+
+#[test]
+fn empty_distance_is_the_chebyshev_distance_to_the_nearest_non_empty_cell() {
+    let g = sparse_grid();
+    let [nx, ny, nz] = g.res();
+    let full: Vec<[usize; 3]> = (0..nz)
+        .flat_map(|z| (0..ny).flat_map(move |y| (0..nx).map(move |x| [x, y, z])))
+        .filter(|&[x, y, z]| g.cell(x, y, z) > 0.0)
+        .collect();
+    assert!(!full.is_empty() && full.len() < nx * ny * nz / 4);
+    for z in 0..nz {
+        for y in 0..ny {
+            for x in 0..nx {
+                // Brute force over every non-empty cell.
+                let want = full
+                    .iter()
+                    .map(|q| x.abs_diff(q[0]).max(y.abs_diff(q[1])).max(z.abs_diff(q[2])))
+                    .min()
+                    .unwrap();
+                assert_eq!(
+                    usize::from(g.empty_distance(x, y, z)),
+                    want,
+                    "cell {x} {y} {z}"
+                );
+            }
+        }
+    }
+}
+
+#[test]
+fn dda_skipping_empty_cells_yields_exactly_the_non_empty_segments() {
+    let g = sparse_grid();
+    let mut rng = Pcg32::new(SEED, 13);
+    let mut skipped_some = 0;
+    for k in 0..3000 {
+        let mut ray = random_ray(&mut rng, -2.0, 4.0);
+        if k % 10 == 0 {
+            ray.d = [Vec3::X, -Vec3::Y, Vec3::Z][k % 3];
+        }
+        let all: Vec<_> = g
+            .dda(&ray, 10.0, SampledSpectrum::ONE)
+            .keep_empty_cells()
+            .filter(|s| !s.sigma_maj.is_zero())
+            .collect();
+        let skip: Vec<_> = g.dda(&ray, 10.0, SampledSpectrum::ONE).collect();
+        assert_eq!(all.len(), skip.len(), "ray {ray:?}: {all:?} vs {skip:?}");
+        for (a, b) in all.iter().zip(&skip) {
+            // The same cells; the jump computes crossing times by multiplication rather than
+            // by repeated addition, so the edges agree to rounding.
+            let tol = 1e-5 * a.t_max.abs().max(1.0);
+            assert_eq!(a.sigma_maj, b.sigma_maj, "ray {ray:?}");
+            assert!((a.t_min - b.t_min).abs() <= tol, "{a:?} vs {b:?}");
+            assert!((a.t_max - b.t_max).abs() <= tol, "{a:?} vs {b:?}");
+        }
+        skipped_some += usize::from(
+            g.dda(&ray, 10.0, SampledSpectrum::ONE)
+                .keep_empty_cells()
+                .count()
+                > skip.len(),
+        );
+    }
+    assert!(
+        skipped_some > 100,
+        "too few rays crossed empty cells: {skipped_some}"
+    );
+}
+
+#[test]
+fn a_null_density_keeps_the_empty_cells_of_a_grid_medium() {
+    // One voxel of density in a 16³ grid: with sigma_n the majorant is > 0 everywhere inside
+    // the box, so the segments must tile it (emission is estimated at null collisions too).
+    let mut data = vec![0.0; 16 * 16 * 16];
+    data[(8 * 16 + 8) * 16 + 8] = 1.0;
+    let density = VoxelGrid::new("one voxel", [16; 3], data).unwrap();
+    let sigma_t = GridSigmaT::Density {
+        density,
+        sigma_t: Spectrum::Constant(1.0),
+    };
+    let mut desc = GridMediumDesc::new(sigma_t, GridAlbedo::Constant(Spectrum::Constant(0.5)));
+    let sparse = Medium::Grid(GridMedium::new(desc.clone()).unwrap());
+    desc.sigma_n = 0.25;
+    let padded = Medium::Grid(GridMedium::new(desc).unwrap());
+    let ray = Ray::new(
+        Vec3::new(-1.0, 0.1, 0.2),
+        Vec3::new(1.0, 0.05, 0.02).normalize(),
+    );
+    let (t0, t1) = unit().intersect(ray.o, ray.d.recip(), 10.0).unwrap();
+    let segs: Vec<_> = padded.majorants(&ray, 10.0, &wl()).collect();
+    assert!((segs[0].t_min - t0).abs() < 1e-6 && (segs.last().unwrap().t_max - t1).abs() < 1e-5);
+    for w in segs.windows(2) {
+        assert_eq!(w[0].t_max, w[1].t_min);
+    }
+    assert!(
+        segs.iter().all(|s| s.sigma_maj[0] >= 0.25 * (1.0 - 1e-6)),
+        "{segs:?}"
+    );
+    // Without sigma_n this ray (far from the voxel) crosses only empty cells.
+    assert_eq!(sparse.majorants(&ray, 10.0, &wl()).count(), 0);
 }
