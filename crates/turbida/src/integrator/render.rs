@@ -49,10 +49,21 @@ pub struct RenderOutput {
     pub elapsed: Duration,
 }
 
-/// Samples per pixel taken in one pass over the image; a time limit is checked between passes.
+/// Samples per pixel taken in one pass over the image when a time limit is set; the limit is
+/// checked between passes. Without a limit the render is one pass of all samples: each pass
+/// ends in a barrier where all but one thread wait for the slowest tile, which cost 10 % of
+/// the 2-thread speed-up of a one-second render.
 const PASS_SPP: u32 = 16;
 
+/// Pixels per work item: small enough that the last items even out the threads' loads,
+/// large enough that scheduling costs nothing (a 64x64 image has 256 items).
+const TILE_PX: usize = 16;
+
 /// Render `scene` to linear RGB.
+///
+/// Deterministic whatever the thread count: sample s of pixel (x, y) draws its numbers from
+/// its own stream (`Sampler::start_pixel_sample`), and each pixel sums its samples in order of
+/// s, within one work item.
 pub fn render(
     scene: &Scene,
     opts: &RenderOptions,
@@ -77,34 +88,45 @@ pub fn render(
     let start = Instant::now();
     let mut sum = vec![[0.0f64; 3]; w * h];
     let nonfinite = AtomicU64::new(0);
+    let pass_spp = if opts.time_limit.is_some() {
+        PASS_SPP
+    } else {
+        spp
+    };
     let mut done_spp = 0;
     pool.install(|| {
         while done_spp < spp {
-            let pass = PASS_SPP.min(spp - done_spp);
-            sum.par_chunks_mut(w).enumerate().for_each(|(y, row)| {
-                if progress.cancel.load(Ordering::Relaxed) {
-                    return;
-                }
-                let mut sampler = scene.sampler.make(seed);
-                let mut bad = 0u64;
-                for (x, px) in row.iter_mut().enumerate() {
-                    for s in done_spp..done_spp + pass {
-                        sampler.start_pixel_sample(x as u32, y as u32, s);
-                        let xyz = sample_pixel(scene, x, y, &mut sampler);
-                        if xyz.is_finite() {
-                            px[0] += f64::from(xyz.x);
-                            px[1] += f64::from(xyz.y);
-                            px[2] += f64::from(xyz.z);
-                        } else {
-                            bad += 1;
-                        }
+            let pass = pass_spp.min(spp - done_spp);
+            sum.par_chunks_mut(TILE_PX)
+                .enumerate()
+                .for_each(|(tile, pixels)| {
+                    if progress.cancel.load(Ordering::Relaxed) {
+                        return;
                     }
-                }
-                nonfinite.fetch_add(bad, Ordering::Relaxed);
-                progress
-                    .samples_done
-                    .fetch_add(w as u64 * u64::from(pass), Ordering::Relaxed);
-            });
+                    let mut sampler = scene.sampler.make(seed);
+                    let mut bad = 0u64;
+                    for (i, px) in pixels.iter_mut().enumerate() {
+                        let (x, y) = ((tile * TILE_PX + i) % w, (tile * TILE_PX + i) / w);
+                        for s in done_spp..done_spp + pass {
+                            sampler.start_pixel_sample(x as u32, y as u32, s);
+                            let xyz = sample_pixel(scene, x, y, &mut sampler);
+                            if xyz.is_finite() {
+                                px[0] += f64::from(xyz.x);
+                                px[1] += f64::from(xyz.y);
+                                px[2] += f64::from(xyz.z);
+                            } else {
+                                bad += 1;
+                            }
+                        }
+                        if progress.cancel.load(Ordering::Relaxed) {
+                            break;
+                        }
+                        progress
+                            .samples_done
+                            .fetch_add(u64::from(pass), Ordering::Relaxed);
+                    }
+                    nonfinite.fetch_add(bad, Ordering::Relaxed);
+                });
             done_spp += pass;
             if progress.cancel.load(Ordering::Relaxed)
                 || opts.time_limit.is_some_and(|t| start.elapsed() >= t)
