@@ -656,3 +656,132 @@ fn max_depth_zero_renders_nothing() {
     let mean = common::image_average(&out.image);
     assert_eq!(mean, [0.0; 3], "max_depth 0 shows the light");
 }
+
+// --- (f) Light selection ---------------------------------------------------------------------
+
+/// Irradiance of the sun in [`sun_and_sky_scene`], in units of π.
+const SUN_E_OVER_PI: f64 = 3.0;
+
+/// [`directional_scene`] at normal incidence (E = 3π) under a constant sky of radiance 1
+/// (RGB), with `integrator` choosing lights by `light_sampler`.
+fn sun_and_sky_scene(integrator: &str, light_sampler: &str) -> String {
+    let e = (SUN_E_OVER_PI * PI) as f32;
+    scene(&[
+        r#""sensor": {"type": "orthographic",
+            "to_world": [{"lookat": {"origin": [0, 0, 5], "target": [0, 0, 0], "up": [0, 1, 0]}}],
+            "film": {"type": "hdrfilm", "width": 8, "height": 8, "rfilter": {"type": "box"}},
+            "sampler": {"type": "independent"}}"#,
+        &format!(
+            r#""integrator": {{"type": "{integrator}", "max_depth": -1, "light_sampler": "{light_sampler}"}}"#
+        ),
+        &format!(
+            r#""plane": {{"type": "rectangle", "to_world": [{{"scale": 10}}],
+                "bsdf": {{"type": "diffuse", "reflectance": {RHO}}}}}"#
+        ),
+        &format!(
+            r#""sun": {{"type": "directional", "direction": [0, 0, -1], "irradiance": [{e}, {e}, {e}]}}"#
+        ),
+        r#""sky": {"type": "constant", "radiance": [1, 1, 1]}"#,
+    ])
+}
+
+#[test]
+fn sun_and_sky_is_unbiased_for_every_light_sampler() {
+    // The plane sees the sun (E = 3π) and the upper hemisphere of the sky (E = π · 1):
+    // L = ρ (3π + π) / π = 4ρ. The sky seen past the plane's edge is outside the view.
+    let reference = constant_env_reference([1.0; 3]);
+    let l = (SUN_E_OVER_PI + 1.0) * RHO;
+    // Power rule (light::sampler docs): Φ_sun = π r² E, Φ_sky = π r² · π L̄, same spectrum
+    // shape, so Φ_sun / Φ_sky = 3; mixed with the uniform share.
+    let f = f64::from(turbida::light::UNIFORM_FRACTION);
+    let power_sun = (1.0 - f) * SUN_E_OVER_PI / (SUN_E_OVER_PI + 1.0) + f / 2.0;
+    for integrator in ["path", "volpath"] {
+        // Both lights are at infinity, so the spatial rule is the power rule everywhere.
+        for (light_sampler, p_sun) in [
+            ("uniform", 0.5),
+            ("power", power_sun),
+            ("spatial", power_sun),
+        ] {
+            let json = sun_and_sky_scene(integrator, light_sampler);
+            let sc = load(&json);
+            let p = turbida::math::Vec3::new(1.0, 2.0, 0.0);
+            let pmf = [sc.light_sampler.pmf(p, 0), sc.light_sampler.pmf(p, 1)];
+            assert!(
+                (f64::from(pmf[0]) - p_sun).abs() < 1e-5
+                    && (f64::from(pmf[1]) - (1.0 - p_sun)).abs() < 1e-5,
+                "{light_sampler}: pmf {pmf:?}, expected sun {p_sun}"
+            );
+            let name = format!("{integrator}, {light_sampler} light selection");
+            let s = stats(&json);
+            println!(
+                "{name}: pmf {pmf:?}, image mean {:.5?} ± {} (expected {l} × reference)",
+                s.image_mean,
+                sci(s.image_se)
+            );
+            s.assert_image_mean(&name, K_SIGMA, reference.map(|r| l * r));
+            assert_scaled(&name, &s, reference, &|_, _| Some(l));
+        }
+    }
+}
+
+/// Field of view of [`lamp_and_sky_is_unbiased_for_every_light_sampler`]: the plane out to
+/// r ≈ 5, where the lamp's share of the irradiance has fallen from 1/2 to 1/70.
+const LAMP_SKY_FOV: f64 = 90.0;
+/// Image side of that test.
+const LAMP_SKY_RES: usize = 16;
+
+#[test]
+fn lamp_and_sky_is_unbiased_for_every_light_sampler() {
+    // A point lamp (L = ρ at the foot) and a constant sky of radiance 1 (adds ρ · π / π = ρ
+    // everywhere). Under the spatial rule the sky's selection probability varies across the
+    // plane, and the MIS weight of a BSDF-sampled ray that escapes to the sky must use the
+    // probability at the vertex it left.
+    let reference = constant_env_reference([1.0; 3]);
+    let i = INTENSITY as f32;
+    let n = LAMP_SKY_RES;
+    let expected = pixel_averages(n, n, SUB, |u, v| {
+        point_lit_radiance(plane_r(u, v, LAMP_SKY_FOV)) + RHO
+    });
+    for integrator in ["path", "volpath"] {
+        for light_sampler in ["uniform", "power", "spatial"] {
+            let json = plane_scene(
+                LAMP_SKY_FOV,
+                n as u32,
+                &format!(
+                    r#""lamp": {{"type": "point", "position": [0, 0, {LIGHT_HEIGHT}], "intensity": [{i}, {i}, {i}]}},
+                    "sky": {{"type": "constant", "radiance": [1, 1, 1]}}"#
+                ),
+            )
+            .replace(
+                r#""type": "path""#,
+                &format!(r#""type": "{integrator}", "light_sampler": "{light_sampler}""#),
+            );
+            let name = format!("lamp and sky, {integrator}, {light_sampler}");
+            let s = stats(&json);
+            assert_scaled(&name, &s, reference, &|x, y| Some(expected[y * n + x]));
+            let mean = expected.iter().sum::<f64>() / expected.len() as f64;
+            println!(
+                "{name}: image mean {:.5?} ± {} (expected {mean:.5} × reference)",
+                s.image_mean,
+                sci(s.image_se)
+            );
+            s.assert_image_mean(&name, K_SIGMA, reference.map(|r| mean * r));
+        }
+    }
+}
+
+#[test]
+fn an_unknown_light_sampler_is_an_error_that_lists_the_choices() {
+    let json = sun_and_sky_scene("volpath", "bogus");
+    let err = turbida::scene::SceneDesc::from_json_str(&json, None)
+        .err()
+        .expect("an unknown light_sampler must not parse")
+        .to_string();
+    assert!(
+        err.contains("bogus")
+            && err.contains("uniform")
+            && err.contains("power")
+            && err.contains("spatial"),
+        "{err}"
+    );
+}

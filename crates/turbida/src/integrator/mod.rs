@@ -21,6 +21,8 @@ pub struct IntegratorSettings {
     pub rr_depth: u32,
     /// Hide emitters seen directly by the camera.
     pub hide_emitters: bool,
+    /// How next-event estimation chooses a light.
+    pub light_sampler: crate::light::LightSamplerKind,
 }
 
 impl Default for IntegratorSettings {
@@ -30,6 +32,7 @@ impl Default for IntegratorSettings {
             max_depth: u32::MAX,
             rr_depth: 5,
             hide_emitters: false,
+            light_sampler: crate::light::LightSamplerKind::default(),
         }
     }
 }

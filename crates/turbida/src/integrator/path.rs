@@ -37,11 +37,6 @@ pub fn path_li(
     let mut eta_scale = 1.0f32;
     let mut t_max = t_max;
     let n_lights = scene.lights.len();
-    let light_select_pdf = if n_lights > 0 {
-        1.0 / n_lights as f32
-    } else {
-        0.0
-    };
 
     loop {
         let Some((shape_id, hit)) = scene.aggregate.intersect(&ray, t_max) else {
@@ -60,7 +55,8 @@ pub fn path_li(
                 } else {
                     power_heuristic(
                         prev_bsdf_pdf,
-                        light_select_pdf * light.pdf_li(&prev_ctx, ray.d, ray.o, ray.d),
+                        scene.light_sampler.pmf(prev_ctx.p, li as usize)
+                            * light.pdf_li(&prev_ctx, ray.d, ray.o, ray.d),
                     )
                 };
                 l += beta * le * w;
@@ -82,7 +78,8 @@ pub fn path_li(
                     } else {
                         power_heuristic(
                             prev_bsdf_pdf,
-                            light_select_pdf * light.pdf_li(&prev_ctx, ray.d, hit.p, hit.ng),
+                            scene.light_sampler.pmf(prev_ctx.p, li as usize)
+                                * light.pdf_li(&prev_ctx, ray.d, hit.p, hit.ng),
                         )
                     };
                     l += beta * le * w;
@@ -114,12 +111,12 @@ pub fn path_li(
                 p: hit.p,
                 n: hit.ns,
             };
-            let (light_index, _) =
-                crate::sampling::sample_discrete_uniform(sampler.get_1d(), n_lights);
+            let chosen = scene.light_sampler.sample(ctx.p, sampler.get_1d());
             let u_light = sampler.get_2d();
             let uc = sampler.get_1d();
-            let light = &scene.lights[light_index];
-            if let Some(ls) = light.sample_li(&ctx, u_light, uc, wl) {
+            if let Some(chosen) = chosen
+                && let Some(ls) = scene.lights[chosen.index].sample_li(&ctx, u_light, uc, wl)
+            {
                 if ls.pdf > 0.0 && !ls.l.is_zero() {
                     let wi = frame.to_local(ls.wi);
                     let f = bsdf.f(wo, wi, TransportMode::Radiance) * wi.z.abs();
@@ -130,7 +127,7 @@ pub fn path_li(
                         let dist = d.length();
                         let shadow = Ray::new(o, d / dist);
                         if !scene.aggregate.occluded(&shadow, dist * (1.0 - 1e-4)) {
-                            let light_pdf = light_select_pdf * ls.pdf;
+                            let light_pdf = chosen.pmf * ls.pdf;
                             let w = if ls.is_delta {
                                 1.0
                             } else {

@@ -20,7 +20,7 @@ use crate::bsdf::{BsdfFlags, TransportMode};
 use crate::light::LightSampleContext;
 use crate::math::{Frame, Ray, Vec3, offset_ray_origin};
 use crate::sampler::Sampler;
-use crate::sampling::{Pcg32, sample_discrete_uniform};
+use crate::sampling::Pcg32;
 use crate::scene::{Scene, ShapeInfo};
 use crate::spectrum::{SampledSpectrum, SampledWavelengths};
 use crate::tracking::sample_t_maj;
@@ -69,11 +69,6 @@ pub fn volpath_li(
     let mut t_max = t_max;
     let mut rng = sampler.rng();
     let n_lights = scene.lights.len();
-    let light_select_pdf = if n_lights > 0 {
-        1.0 / n_lights as f32
-    } else {
-        0.0
-    };
 
     loop {
         // The surface itself is built only if the flight reaches it.
@@ -219,7 +214,8 @@ pub fn volpath_li(
                     if depth == 0 || specular_bounce {
                         l += beta * le / r_u.average();
                     } else {
-                        let p_l = light_select_pdf * light.pdf_li(&prev_ctx, ray.d, ray.o, ray.d);
+                        let p_l = scene.light_sampler.pmf(prev_ctx.p, li as usize)
+                            * light.pdf_li(&prev_ctx, ray.d, ray.o, ray.d);
                         l += beta * le / (r_u + r_l * p_l).average();
                     }
                 }
@@ -240,7 +236,8 @@ pub fn volpath_li(
                     if depth == 0 || specular_bounce {
                         l += beta * le / r_u.average();
                     } else {
-                        let p_l = light_select_pdf * light.pdf_li(&prev_ctx, ray.d, hit.p, hit.ng);
+                        let p_l = scene.light_sampler.pmf(prev_ctx.p, li as usize)
+                            * light.pdf_li(&prev_ctx, ray.d, hit.p, hit.ng);
                         l += beta * le / (r_u + r_l * p_l).average();
                     }
                 }
@@ -380,23 +377,23 @@ fn sample_ld(
     )
 }
 
-/// Pick a light uniformly and sample a point on it: the sample and its pdf (selection × solid
-/// angle), or `None` when it carries nothing.
+/// Pick a light with the scene's [`crate::light::LightSampler`] and sample a point on it: the
+/// sample and its pdf (selection × solid angle), or `None` when it carries nothing.
 fn sample_light(
     scene: &Scene,
     ctx: &LightSampleContext,
     sampler: &mut Sampler,
     wl: &SampledWavelengths,
 ) -> Option<(crate::light::LightLiSample, f32)> {
-    let n_lights = scene.lights.len();
-    let (li, _) = sample_discrete_uniform(sampler.get_1d(), n_lights);
+    let chosen = scene.light_sampler.sample(ctx.p, sampler.get_1d());
     let u_light = sampler.get_2d();
     let uc = sampler.get_1d();
-    let ls = scene.lights[li].sample_li(ctx, u_light, uc, wl)?;
+    let chosen = chosen?;
+    let ls = scene.lights[chosen.index].sample_li(ctx, u_light, uc, wl)?;
     if ls.pdf <= 0.0 || ls.l.is_zero() {
         return None;
     }
-    let light_pdf = ls.pdf / n_lights as f32;
+    let light_pdf = ls.pdf * chosen.pmf;
     Some((ls, light_pdf))
 }
 

@@ -44,6 +44,12 @@ impl DirectionalLight {
         })
     }
 
+    /// Luminance of the irradiance, for light selection.
+    #[must_use]
+    pub fn irradiance_luminance(&self) -> f32 {
+        super::luminance(&self.irradiance)
+    }
+
     /// Whether the light is a delta direction (`angle` = 0).
     #[must_use]
     pub fn is_delta(&self) -> bool {

@@ -46,6 +46,8 @@ pub struct EnvMap {
     /// Sampling density over the patches between texel centres, shifted by ½ texel in u
     /// (see `new`).
     distribution: PiecewiseConstant2D,
+    /// Mean luminance over the sphere, for light selection.
+    mean_luminance: f32,
     /// Radius of the scene's bounding sphere, set by `Light::preprocess`.
     pub(super) scene_radius: f32,
 }
@@ -113,6 +115,12 @@ impl EnvMap {
                 func[j * width + i] = 0.25 * sum * sin_theta;
             }
         }
+        // Solid-angle mean of the luminance (for light selection): the patches weighted by sin θ.
+        let sin_sum: f32 = (0..nv)
+            .map(|j| (PI * (j as f32 + 0.5) / nv as f32).sin())
+            .sum::<f32>()
+            * width as f32;
+        let mean_luminance = func.iter().sum::<f32>() / sin_sum.max(f32::MIN_POSITIVE);
         let distribution = PiecewiseConstant2D::new(&func, width, nv)?;
         let texels = rgb
             .into_iter()
@@ -125,8 +133,15 @@ impl EnvMap {
             scale,
             to_world,
             distribution,
+            mean_luminance,
             scene_radius: 1.0,
         })
+    }
+
+    /// Mean luminance over the sphere (solid-angle weighted, `scale` included).
+    #[must_use]
+    pub fn mean_luminance(&self) -> f32 {
+        self.mean_luminance
     }
 
     /// The 4 texels (index, weight) that the bilinear lookup at `uv` blends (Mitsuba 3).

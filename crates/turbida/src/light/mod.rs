@@ -11,6 +11,7 @@ mod constant;
 mod directional;
 mod envmap;
 mod point;
+mod sampler;
 mod spot;
 
 pub use area::AreaLight;
@@ -18,6 +19,7 @@ pub use constant::ConstantLight;
 pub use directional::DirectionalLight;
 pub use envmap::{EnvMap, equirect_direction, equirect_uv};
 pub use point::PointLight;
+pub use sampler::{LightSampler, LightSamplerKind, SampledLight, UNIFORM_FRACTION, luminance};
 pub use spot::SpotLight;
 
 use crate::math::{Bounds3, Transform, Vec2, Vec3};
@@ -147,6 +149,24 @@ impl Light {
         )
     }
 
+    /// Estimated luminous power Φ for light selection ([`LightSampler`]): luminance times
+    /// 4π (point), the cone's solid angle (spot), π·area (area), and for lights at infinity
+    /// π r² times their irradiance on a disk of the scene's radius `scene_radius` facing
+    /// them (see the `sampler` module for why an environment counts one hemisphere).
+    #[must_use]
+    pub fn power(&self, scene_radius: f32) -> f32 {
+        let pi = std::f32::consts::PI;
+        let disk = pi * scene_radius * scene_radius;
+        match self {
+            Self::Point(l) => 4.0 * pi * luminance(&l.intensity),
+            Self::Spot(l) => l.power(),
+            Self::Directional(l) => disk * l.irradiance_luminance(),
+            Self::Area(l) => pi * l.shape.area() * luminance(&l.radiance),
+            Self::Constant(l) => disk * pi * luminance(&l.radiance),
+            Self::EnvMap(l) => disk * pi * l.mean_luminance(),
+        }
+    }
+
     /// Whether [`Self::sample_li`] samples a delta distribution.
     #[must_use]
     pub fn is_delta(&self) -> bool {
@@ -160,7 +180,7 @@ impl Light {
 
 /// Radius of the scene's bounding sphere (Mitsuba's `bsphere`), at least 1e-3 so shadow
 /// rays to lights at infinity never have zero length.
-fn scene_radius(b: &Bounds3) -> f32 {
+pub(crate) fn scene_radius(b: &Bounds3) -> f32 {
     if b.is_empty() {
         1.0
     } else {

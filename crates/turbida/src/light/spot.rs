@@ -59,6 +59,33 @@ impl SpotLight {
         })
     }
 
+    /// Estimated luminous power for light selection: luminance of the intensity times the
+    /// solid angle of the cone, counting the falloff band half (pbrt-v4 `SpotLight::Phi`).
+    #[must_use]
+    pub fn power(&self) -> f32 {
+        let solid_angle = 2.0
+            * std::f32::consts::PI
+            * ((1.0 - self.cos_beam_width) + 0.5 * (self.cos_beam_width - self.cos_cutoff));
+        solid_angle * super::luminance(&self.intensity)
+    }
+
+    /// Render-space position, unit axis, cos(cutoff) and on-axis intensity luminance, for
+    /// light selection.
+    #[must_use]
+    pub fn cone(&self) -> (Vec3, Vec3, f32, f32) {
+        let axis = self
+            .to_world
+            .vector(Vec3::Z)
+            .try_normalize()
+            .unwrap_or(Vec3::Z);
+        (
+            self.to_world.point(Vec3::ZERO),
+            axis,
+            self.cos_cutoff,
+            super::luminance(&self.intensity),
+        )
+    }
+
     /// Falloff factor in [0, 1] for the local unit direction `w_local` (Mitsuba 3 `spot.cpp`).
     #[must_use]
     pub fn falloff(&self, w_local: Vec3) -> f32 {

@@ -280,6 +280,11 @@ impl Builder<'_> {
         for l in &mut lights {
             l.preprocess(&bounds);
         }
+        let light_sampler = crate::light::LightSampler::new(
+            integrator.light_sampler,
+            &lights,
+            crate::light::scene_radius(&bounds),
+        );
         let infinite_lights = lights
             .iter()
             .enumerate()
@@ -295,6 +300,7 @@ impl Builder<'_> {
             shape_info,
             materials: std::mem::take(&mut self.materials),
             lights,
+            light_sampler,
             infinite_lights,
             aggregate,
             media: std::mem::take(&mut self.media),
@@ -331,6 +337,7 @@ impl Builder<'_> {
             max_depth,
             rr_depth: d.rr_depth as u32,
             hide_emitters: d.hide_emitters,
+            light_sampler: d.light_sampler,
         })
     }
 

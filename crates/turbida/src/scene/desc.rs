@@ -640,6 +640,10 @@ pub struct PathDesc {
     /// Hide directly visible emitters.
     #[serde(default = "d_false")]
     pub hide_emitters: bool,
+    /// Light selection for next-event estimation: `"spatial"` (default), `"power"` or
+    /// `"uniform"` (Mitsuba's); see `light::LightSampler`.
+    #[serde(default)]
+    pub light_sampler: crate::light::LightSamplerKind,
 }
 
 /// `moment`.

@@ -69,6 +69,26 @@ pub fn describe(scene: &Scene) -> String {
         scene.lights.len(),
         scene.infinite_lights.len()
     );
+    if !scene.lights.is_empty() {
+        // How next-event estimation picks a light, with the power rule's probabilities
+        // (the first 8 lights).
+        let ls = &scene.light_sampler;
+        let shown: Vec<String> = (0..ls.len().min(8))
+            .map(|i| format!("{:.3}", ls.power_pmf(i)))
+            .collect();
+        let more = if ls.len() > 8 { " ..." } else { "" };
+        let _ = match ls.kind() {
+            crate::light::LightSamplerKind::Uniform => writeln!(s, "light selection: uniform"),
+            crate::light::LightSamplerKind::Power => {
+                writeln!(s, "light selection: power {}{more}", shown.join(" "))
+            }
+            crate::light::LightSamplerKind::Spatial => writeln!(
+                s,
+                "light selection: spatial (the power rule gives {}{more})",
+                shown.join(" ")
+            ),
+        };
+    }
     let b = scene.aggregate.bounds();
     if !b.is_empty() {
         let _ = writeln!(

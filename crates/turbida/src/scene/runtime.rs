@@ -96,6 +96,8 @@ pub struct Scene {
     pub materials: Vec<Material>,
     /// All lights (area lights included).
     pub lights: Vec<Light>,
+    /// Which light next-event estimation samples.
+    pub light_sampler: crate::light::LightSampler,
     /// Indices of the infinite lights in `lights`.
     pub infinite_lights: Vec<u32>,
     /// Ray-intersection accelerator over `shapes`.

@@ -46,6 +46,12 @@ impl Disk {
         ))
     }
 
+    /// Unit normal (after `flip_normals`).
+    #[must_use]
+    pub fn normal(&self) -> Vec3 {
+        self.n
+    }
+
     /// Surface area.
     #[must_use]
     pub fn area(&self) -> f32 {

@@ -326,6 +326,32 @@ impl TriangleMesh {
         Bounds3::new(p0, p1).with_point(p2)
     }
 
+    /// The common unit normal when every triangle lies in one plane facing one way (a quad
+    /// light from an OBJ file), else `None`.
+    #[must_use]
+    pub fn planar_normal(&self) -> Option<Vec3> {
+        /// |n_i · n_0| above this counts as parallel.
+        const PARALLEL: f32 = 0.9999;
+        let n0 = self.face_normal(0);
+        if !n0.is_finite() {
+            return None;
+        }
+        let p0 = self.corners(0)[0];
+        let size = self.bounds.diagonal().length();
+        for i in 0..self.indices.len() as u32 {
+            let n = self.face_normal(i);
+            // Same orientation and same plane (vertices at distance ≈ 0 from n0's plane).
+            let in_plane = self
+                .corners(i)
+                .iter()
+                .all(|&p| (p - p0).dot(n0).abs() <= 1e-4 * size);
+            if !(n.dot(n0) > PARALLEL) || !in_plane {
+                return None;
+            }
+        }
+        Some(n0)
+    }
+
     /// Winding normal of triangle `i`, after `flip_normals`.
     fn face_normal(&self, i: u32) -> Vec3 {
         let [p0, p1, p2] = self.corners(i);

@@ -143,6 +143,17 @@ impl Shape {
             Self::Mesh(s) => s.surface_hit(i, h),
         }
     }
+    /// The normal of a flat shape whose every point faces one way (rectangle, disk, a
+    /// planar mesh), else `None`.
+    #[must_use]
+    pub fn planar_normal(&self) -> Option<Vec3> {
+        match self {
+            Self::Sphere(_) => None,
+            Self::Rectangle(s) => Some(s.normal()),
+            Self::Disk(s) => Some(s.normal()),
+            Self::Mesh(s) => s.planar_normal(),
+        }
+    }
     /// Total surface area.
     #[must_use]
     pub fn area(&self) -> f32 {

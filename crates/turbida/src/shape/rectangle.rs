@@ -47,6 +47,12 @@ impl Rectangle {
         ))
     }
 
+    /// Unit normal (after `flip_normals`).
+    #[must_use]
+    pub fn normal(&self) -> Vec3 {
+        self.n
+    }
+
     /// Surface area.
     #[must_use]
     pub fn area(&self) -> f32 {

@@ -628,3 +628,34 @@ fn area_samples_lie_on_the_shape_with_pdf_one_over_area() {
         }
     }
 }
+
+#[test]
+fn planar_normal_of_flat_shapes_only() {
+    let quad = |z1: f32, flip: bool| {
+        TriangleMesh::new(
+            vec![
+                Vec3::new(0.0, 0.0, 0.0),
+                Vec3::new(1.0, 0.0, 0.0),
+                Vec3::new(1.0, 1.0, 0.0),
+                Vec3::new(0.0, 1.0, z1),
+            ],
+            None,
+            None,
+            vec![[0, 1, 2], [0, 2, 3]],
+            Transform::IDENTITY,
+            flip,
+            false,
+        )
+        .unwrap()
+    };
+    assert_eq!(quad(0.0, false).planar_normal(), Some(Vec3::Z));
+    assert_eq!(quad(0.0, true).planar_normal(), Some(-Vec3::Z));
+    // A bent quad is not flat.
+    assert_eq!(quad(0.3, false).planar_normal(), None);
+    let cube = Shape::Mesh(TriangleMesh::cube(Transform::IDENTITY, false).unwrap());
+    assert_eq!(cube.planar_normal(), None);
+    let r = Shape::Rectangle(Rectangle::new(Transform::IDENTITY, true).unwrap());
+    assert_eq!(r.planar_normal(), Some(-Vec3::Z));
+    let s = Shape::Sphere(Sphere::new(Vec3::ZERO, 1.0, Transform::IDENTITY, false).unwrap());
+    assert_eq!(s.planar_normal(), None);
+}
