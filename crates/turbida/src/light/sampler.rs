@@ -219,7 +219,8 @@ pub struct LightSampler {
     pmf: Vec<f32>,
     /// Running sums of `pmf`; the last is exactly 1.
     cdf: Vec<f32>,
-    /// Per light, what the spatial rule needs (empty unless `Spatial`).
+    /// Per light, what the spatial rule needs (empty unless `Spatial` with some light not
+    /// at infinity).
     bounds: Vec<LightBound>,
 }
 
@@ -260,10 +261,20 @@ impl LightSampler {
         if let Some(last) = cdf.last_mut() {
             *last = 1.0;
         }
-        let bounds = if kind == LightSamplerKind::Spatial {
+        // With lights at infinity only, the spatial rule is the power rule everywhere (both
+        // weigh them by E): keep no bounds, and `sample`/`pmf` read the constant table.
+        let bounds: Vec<LightBound> = if kind == LightSamplerKind::Spatial {
             lights.iter().map(LightBound::of).collect()
         } else {
             Vec::new()
+        };
+        let bounds = if bounds
+            .iter()
+            .all(|b| matches!(b, LightBound::Infinite { .. }))
+        {
+            Vec::new()
+        } else {
+            bounds
         };
         Self {
             kind,
@@ -286,7 +297,7 @@ impl LightSampler {
         if self.cdf.is_empty() {
             return None;
         }
-        if self.kind == LightSamplerKind::Spatial {
+        if !self.bounds.is_empty() {
             let mut w = [0.0f32; MAX_SPATIAL_LIGHTS];
             let w = self.spatial_pmf(p, &mut w);
             // First light whose running sum exceeds u; the last takes what rounding leaves.
@@ -317,7 +328,7 @@ impl LightSampler {
         if index >= self.len() {
             return 0.0;
         }
-        if self.kind == LightSamplerKind::Spatial {
+        if !self.bounds.is_empty() {
             let mut w = [0.0f32; MAX_SPATIAL_LIGHTS];
             return self.spatial_pmf(p, &mut w)[index];
         }
@@ -593,6 +604,19 @@ mod tests {
         assert_eq!(s.kind(), LightSamplerKind::Power);
         let s = LightSampler::new(LightSamplerKind::Spatial, &many[1..], 100.0);
         assert_eq!(s.kind(), LightSamplerKind::Spatial);
+    }
+
+    #[test]
+    fn spatial_with_lights_at_infinity_only_is_the_power_rule() {
+        let sky = lights()[..2].to_vec();
+        let power = LightSampler::new(LightSamplerKind::Power, &sky, 1.7);
+        let spatial = LightSampler::new(LightSamplerKind::Spatial, &sky, 1.7);
+        assert_eq!(spatial.kind(), LightSamplerKind::Spatial);
+        for p in [Vec3::ZERO, Vec3::new(3.0, -8.0, 1.0)] {
+            for i in 0..2 {
+                assert_eq!(spatial.pmf(p, i), power.pmf(p, i));
+            }
+        }
     }
 
     #[test]
