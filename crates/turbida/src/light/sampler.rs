@@ -298,12 +298,14 @@ impl LightSampler {
             return None;
         }
         if !self.bounds.is_empty() {
-            let mut w = [0.0f32; MAX_SPATIAL_LIGHTS];
-            let w = self.spatial_pmf(p, &mut w);
-            // First light whose running sum exceeds u; the last takes what rounding leaves.
+            // Two passes over the lights (the importances are recomputed, bit for bit the
+            // same, rather than stored): the total, then the first light whose running sum
+            // of probabilities exceeds u; the last takes what rounding leaves.
+            let (k, c) = self.spatial_mixture(p);
             let mut acc = 0.0;
-            let last = w.len() - 1;
-            for (index, &pmf) in w.iter().enumerate() {
+            let last = self.bounds.len() - 1;
+            for (index, b) in self.bounds.iter().enumerate() {
+                let pmf = k * finite_non_negative(b.importance(p)) + c;
                 acc += pmf;
                 if u < acc || index == last {
                     return Some(SampledLight { index, pmf });
@@ -329,8 +331,8 @@ impl LightSampler {
             return 0.0;
         }
         if !self.bounds.is_empty() {
-            let mut w = [0.0f32; MAX_SPATIAL_LIGHTS];
-            return self.spatial_pmf(p, &mut w)[index];
+            let (k, c) = self.spatial_mixture(p);
+            return k * finite_non_negative(self.bounds[index].importance(p)) + c;
         }
         self.pmf[index]
     }
@@ -342,25 +344,20 @@ impl LightSampler {
         self.pmf.get(index).copied().unwrap_or(0.0)
     }
 
-    /// The spatial probabilities at `p`, written into `buf`.
-    fn spatial_pmf<'a>(&self, p: Vec3, buf: &'a mut [f32; MAX_SPATIAL_LIGHTS]) -> &'a [f32] {
-        let n = self.bounds.len();
-        let buf = &mut buf[..n];
-        let mut total = 0.0;
-        for (w, b) in buf.iter_mut().zip(&self.bounds) {
-            *w = finite_non_negative(b.importance(p));
-            total += *w;
-        }
-        let uniform = 1.0 / n as f32;
+    /// (k, c) such that light i's spatial probability at `p` is k·w_i + c, w_i its
+    /// importance there: k = (1 − f)/Σw, c = f/n, or (0, 1/n) when Σw is 0.
+    fn spatial_mixture(&self, p: Vec3) -> (f32, f32) {
+        let total: f32 = self
+            .bounds
+            .iter()
+            .map(|b| finite_non_negative(b.importance(p)))
+            .sum();
+        let uniform = 1.0 / self.bounds.len() as f32;
         if total > 0.0 && total.is_finite() {
-            let k = (1.0 - UNIFORM_FRACTION) / total;
-            for w in buf.iter_mut() {
-                *w = k * *w + UNIFORM_FRACTION * uniform;
-            }
+            ((1.0 - UNIFORM_FRACTION) / total, UNIFORM_FRACTION * uniform)
         } else {
-            buf.fill(uniform);
+            (0.0, uniform)
         }
-        buf
     }
 
     /// Number of lights.
