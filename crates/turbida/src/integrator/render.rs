@@ -107,17 +107,22 @@ pub fn render(
                     let mut bad = 0u64;
                     for (i, px) in pixels.iter_mut().enumerate() {
                         let (x, y) = ((tile * TILE_PX + i) % w, (tile * TILE_PX + i) / w);
+                        // Summed in a local and stored once: the pixels at a work item's ends
+                        // share cache lines with the neighbouring item's, which another
+                        // thread may be writing (false sharing). Same additions, same order.
+                        let mut acc = *px;
                         for s in done_spp..done_spp + pass {
                             sampler.start_pixel_sample(x as u32, y as u32, s);
                             let xyz = sample_pixel(scene, x, y, &mut sampler);
                             if xyz.is_finite() {
-                                px[0] += f64::from(xyz.x);
-                                px[1] += f64::from(xyz.y);
-                                px[2] += f64::from(xyz.z);
+                                acc[0] += f64::from(xyz.x);
+                                acc[1] += f64::from(xyz.y);
+                                acc[2] += f64::from(xyz.z);
                             } else {
                                 bad += 1;
                             }
                         }
+                        *px = acc;
                         if progress.cancel.load(Ordering::Relaxed) {
                             break;
                         }
