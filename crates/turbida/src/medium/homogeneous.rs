@@ -109,6 +109,12 @@ impl HomogeneousMedium {
             }
         }
     }
+    /// σt = σa + σs at the path's wavelengths (the majorant's, without the null density).
+    #[must_use]
+    pub fn sigma_t(&self, wl: &SampledWavelengths) -> SampledSpectrum {
+        let (sigma_a, sigma_s) = self.coefficients(wl);
+        sigma_a + sigma_s
+    }
     /// The coefficients (independent of `p`).
     #[must_use]
     pub fn sample_point(&self, _p: Vec3, wl: &SampledWavelengths) -> MediumProperties {

@@ -191,6 +191,15 @@ impl Medium {
             Self::Procedural(m) => m.is_emissive(),
         }
     }
+    /// σt where it is the same everywhere (a homogeneous medium), so that transmittance has
+    /// the closed form exp(−σt·d); `None` for heterogeneous media.
+    #[must_use]
+    pub fn constant_sigma_t(&self, wl: &SampledWavelengths) -> Option<SampledSpectrum> {
+        match self {
+            Self::Homogeneous(m) => Some(m.sigma_t(wl)),
+            Self::Grid(_) | Self::Procedural(_) => None,
+        }
+    }
     /// The coefficients at render-space point `p`.
     #[must_use]
     pub fn sample_point(&self, p: Vec3, wl: &SampledWavelengths) -> MediumProperties {
