@@ -34,7 +34,7 @@ pub fn sample_t_maj<F>(
     rng: &mut Pcg32,
     wl: &SampledWavelengths,
     medium: &Medium,
-    mut callback: F,
+    callback: F,
 ) -> SampledSpectrum
 where
     F: FnMut(
@@ -44,6 +44,36 @@ where
         SampledSpectrum,
         &mut Pcg32,
     ) -> ControlFlow<()>,
+{
+    sample_t_maj_with(
+        ray,
+        t_max,
+        u,
+        rng,
+        wl,
+        medium,
+        |p| medium.sample_point(p, wl),
+        callback,
+    )
+}
+
+/// [`sample_t_maj`] with what the callback reads at each tentative collision chosen by
+/// `probe(p)`: transmittance estimators need σt alone ([`Medium::sigma_t_point`]), which
+/// skips the albedo and emission lookups that most tentative collisions never use.
+#[allow(clippy::too_many_arguments)]
+pub fn sample_t_maj_with<P, G, F>(
+    ray: &Ray,
+    t_max: f32,
+    u: f32,
+    rng: &mut Pcg32,
+    wl: &SampledWavelengths,
+    medium: &Medium,
+    mut probe: G,
+    mut callback: F,
+) -> SampledSpectrum
+where
+    G: FnMut(Vec3) -> P,
+    F: FnMut(Vec3, &P, SampledSpectrum, SampledSpectrum, &mut Pcg32) -> ControlFlow<()>,
 {
     // Work with distances: t_max scales by |d| (pbrt-v4 does the same).
     let len = ray.d.length();
@@ -86,7 +116,7 @@ where
             if t < seg.t_max {
                 t_maj *= rel(t - t_min);
                 let p = ray.at(t);
-                let mp = medium.sample_point(p, wl);
+                let mp = probe(p);
                 if callback(p, &mp, seg.sigma_maj, t_maj, rng).is_break() {
                     return SampledSpectrum::ONE;
                 }
@@ -129,15 +159,16 @@ pub fn transmittance_ratio_tracking(
         ControlVariate::None => {
             let mut t_ray = SampledSpectrum::ONE;
             let u = rng.uniform();
-            let t_maj = sample_t_maj(
+            let t_maj = sample_t_maj_with(
                 ray,
                 t_max,
                 u,
                 rng,
                 wl,
                 medium,
-                |_, mp, sigma_maj, t_maj, _| {
-                    let sigma_n = (sigma_maj - mp.sigma_t()).clamp_zero();
+                |p| medium.sigma_t_point(p, wl),
+                |_, sigma_t, sigma_maj, t_maj, _| {
+                    let sigma_n = (sigma_maj - *sigma_t).clamp_zero();
                     let pdf = t_maj[0] * sigma_maj[0];
                     t_ray *= (t_maj * sigma_n).safe_div(SampledSpectrum::splat(pdf));
                     if t_ray.is_zero() {
@@ -200,7 +231,7 @@ fn residual_ratio_tracking(
                 break;
             }
             let t_mu = (-(mu * (t - t_min))).exp();
-            let sigma_t = medium.sample_point(ray.at(t), wl).sigma_t();
+            let sigma_t = medium.sigma_t_point(ray.at(t), wl);
             // Novák et al. 2014, eq. 12: weight 1 − (σt − σ_c)/μ per collision.
             let sigma_n = (mu - (sigma_t - sigma_c)).clamp_zero();
             t_ray *= (t_mu * sigma_n).safe_div(SampledSpectrum::splat(t_mu[0] * mu[0]));
@@ -226,15 +257,16 @@ pub fn transmittance_delta_tracking(
     let mut weight = SampledSpectrum::ONE;
     let mut absorbed = false;
     let u = rng.uniform();
-    let t_maj = sample_t_maj(
+    let t_maj = sample_t_maj_with(
         ray,
         t_max,
         u,
         rng,
         wl,
         medium,
-        |_, mp, sigma_maj, t_maj, rng| {
-            let sigma_n = (sigma_maj - mp.sigma_t()).clamp_zero();
+        |p| medium.sigma_t_point(p, wl),
+        |_, sigma_t, sigma_maj, t_maj, rng| {
+            let sigma_n = (sigma_maj - *sigma_t).clamp_zero();
             if rng.uniform() >= sigma_n[0] / sigma_maj[0] {
                 absorbed = true;
                 return ControlFlow::Break(());

@@ -23,7 +23,7 @@ use crate::sampler::Sampler;
 use crate::sampling::Pcg32;
 use crate::scene::{Scene, ShapeInfo};
 use crate::spectrum::{SampledSpectrum, SampledWavelengths};
-use crate::tracking::sample_t_maj;
+use crate::tracking::{sample_t_maj, sample_t_maj_with};
 
 /// The medium on the far side of a surface crossed along `d` (geometric normal `ng`).
 #[must_use]
@@ -494,15 +494,16 @@ fn shadow_contribution(
                 t_ray *= (-(sigma_t * t_end)).exp();
             } else {
                 let u = rng.uniform();
-                let t_maj = sample_t_maj(
+                let t_maj = sample_t_maj_with(
                     &ray,
                     t_end,
                     u,
                     rng,
                     wl,
                     &inst.medium,
-                    |_p, mp, sigma_maj, t_maj, rng| {
-                        let sigma_n = (sigma_maj - mp.sigma_a - mp.sigma_s).clamp_zero();
+                    |p| inst.medium.sigma_t_point(p, wl),
+                    |_p, sigma_t, sigma_maj, t_maj, rng| {
+                        let sigma_n = (sigma_maj - *sigma_t).clamp_zero();
                         let pdf = t_maj[0] * sigma_maj[0];
                         t_ray *= t_maj * sigma_n / pdf;
                         r_l *= t_maj * sigma_maj / pdf;

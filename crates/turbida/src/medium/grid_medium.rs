@@ -267,6 +267,15 @@ impl GridMedium {
     fn to_unit(&self, p: Vec3) -> Vec3 {
         (p - self.desc.bounds.min) / self.desc.bounds.diagonal()
     }
+    /// σt at render-space point `p` (as [`Self::sample_point`]'s σa + σs).
+    #[must_use]
+    pub fn sigma_t_point(&self, p: Vec3, wl: &SampledWavelengths) -> SampledSpectrum {
+        let p = self.medium_from_render.point(p);
+        if self.desc.outside == OutsideBounds::Vacuum && !self.desc.bounds.contains(p) {
+            return SampledSpectrum::ZERO;
+        }
+        self.sigma_t_at(self.to_unit(p), wl)
+    }
     /// The coefficients at render-space point `p`.
     #[must_use]
     pub fn sample_point(&self, p: Vec3, wl: &SampledWavelengths) -> MediumProperties {

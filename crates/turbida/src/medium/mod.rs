@@ -200,6 +200,16 @@ impl Medium {
             Self::Grid(_) | Self::Procedural(_) => None,
         }
     }
+    /// σt = σa + σs at render-space point `p` alone (what transmittance needs), without the
+    /// albedo and emission lookups of [`Medium::sample_point`].
+    #[must_use]
+    pub fn sigma_t_point(&self, p: Vec3, wl: &SampledWavelengths) -> SampledSpectrum {
+        match self {
+            Self::Homogeneous(m) => m.sigma_t(wl),
+            Self::Grid(m) => m.sigma_t_point(p, wl),
+            Self::Procedural(m) => m.sigma_t_point(p, wl),
+        }
+    }
     /// The coefficients at render-space point `p`.
     #[must_use]
     pub fn sample_point(&self, p: Vec3, wl: &SampledWavelengths) -> MediumProperties {

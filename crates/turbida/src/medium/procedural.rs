@@ -123,6 +123,16 @@ impl ProceduralMedium {
     pub fn is_emissive(&self) -> bool {
         self.le.as_ref().is_some_and(|le| le.max_value() > 0.0)
     }
+    /// σt at render-space `p` (zero outside the bounds), as [`Self::sample_point`]'s σa + σs.
+    #[must_use]
+    pub fn sigma_t_point(&self, p: Vec3, wl: &SampledWavelengths) -> SampledSpectrum {
+        let p = self.medium_from_render.point(p);
+        if !self.bounds.contains(p) {
+            return SampledSpectrum::ZERO;
+        }
+        let d = self.scale * self.density.eval(p);
+        d * self.sigma_a.sample(wl) + d * self.sigma_s.sample(wl)
+    }
     /// The coefficients at render-space `p` (zero outside the bounds).
     #[must_use]
     pub fn sample_point(&self, p: Vec3, wl: &SampledWavelengths) -> MediumProperties {

@@ -706,3 +706,46 @@ fn a_null_density_keeps_the_empty_cells_of_a_grid_medium() {
     // Without sigma_n this ray (far from the voxel) crosses only empty cells.
     assert_eq!(sparse.majorants(&ray, 10.0, &wl()).count(), 0);
 }
+
+/// Points per medium at which `sigma_t_point` is compared with `sample_point`.
+const SIGMA_T_POINTS: usize = 2000;
+
+#[test]
+fn sigma_t_point_is_the_sigma_t_of_sample_point() {
+    let mut media = vec![
+        noise(NoiseBasis::Perlin),
+        Medium::Homogeneous(
+            HomogeneousMedium::from_sigma_t_albedo(
+                Spectrum::from_rgb([0.9, 0.4, 0.1], RgbKind::Unbounded),
+                Spectrum::from_rgb([0.8, 0.5, 0.3], RgbKind::Albedo),
+                3.0,
+            )
+            .unwrap(),
+        ),
+    ];
+    // With the Mitsuba test data: a σt grid with an albedo grid, outside = vacuum.
+    media.extend(sigmat_medium(OutsideBounds::Vacuum, Filter::Trilinear));
+    let wl = wl();
+    let mut rng = Pcg32::new(0x5167, 4);
+    for (k, m) in media.iter().enumerate() {
+        let mut nonzero = 0;
+        for _ in 0..SIGMA_T_POINTS {
+            let p = Vec3::new(rng.uniform(), rng.uniform(), rng.uniform()) * 2.0 - 0.5;
+            let want = m.sample_point(p, &wl).sigma_t();
+            let got = m.sigma_t_point(p, &wl);
+            for i in 0..4 {
+                // σa + σs rounds once more than σt itself.
+                assert!(
+                    (got[i] - want[i]).abs() <= 1e-6 * want[i].abs().max(1e-3),
+                    "medium {k} at {p}: {got:?} vs {want:?}"
+                );
+            }
+            nonzero += usize::from(!got.is_zero());
+        }
+        println!("medium {k}: {nonzero} of {SIGMA_T_POINTS} points with σt > 0");
+        assert!(
+            nonzero > SIGMA_T_POINTS / 100,
+            "medium {k}: too few non-zero points"
+        );
+    }
+}

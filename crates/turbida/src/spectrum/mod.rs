@@ -206,6 +206,16 @@ impl Spectrum {
         let mut v = [0.0; N_SPECTRUM_SAMPLES];
         match self {
             Self::Constant(c) => v = [*c; N_SPECTRUM_SAMPLES],
+            // A grey RGB fits the constant sigmoid (c0 = c1 = 0: every grey of the table),
+            // whose value is the same bits at every λ (0·λ + 0 = 0 and 0·λ + c = c exactly):
+            // one sigmoid instead of four (a grey albedo is read at every collision).
+            Self::Rgb {
+                scale,
+                coeffs: [c0, c1, c2],
+                illuminant: false,
+            } if *c0 == 0.0 && *c1 == 0.0 => {
+                v = [scale * sigmoid_polynomial([0.0, 0.0, *c2], 0.0); N_SPECTRUM_SAMPLES];
+            }
             Self::Rgb {
                 scale,
                 coeffs,
