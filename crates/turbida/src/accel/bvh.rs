@@ -88,42 +88,31 @@ struct Entry {
     t: f32,
 }
 
-/// The traversal stack: a fixed array, and a heap spill past [`STACK`] entries (only for
-/// pathologically deep trees, whose depth the build bounds only by `MEDIAN_DEPTH` + 33).
+/// The traversal stack: a fixed-capacity array, and a heap spill past [`STACK`] entries (only
+/// for pathologically deep trees, whose depth the build bounds only by `MEDIAN_DEPTH` + 33).
+/// `ArrayVec` leaves the unused slots uninitialised: zeroing a `[Entry; 32]` on every call
+/// was 7 % of a cloud render, whose rays each test a 12-triangle cube.
 struct Stack {
-    fixed: [Entry; STACK],
+    fixed: arrayvec::ArrayVec<Entry, STACK>,
     spill: Vec<Entry>,
-    len: usize,
 }
 
 impl Stack {
     fn new() -> Self {
         Self {
-            fixed: [Entry::default(); STACK],
+            fixed: arrayvec::ArrayVec::new(),
             spill: Vec::new(),
-            len: 0,
         }
     }
     #[inline]
     fn push(&mut self, e: Entry) {
-        if self.len < STACK {
-            self.fixed[self.len] = e;
-        } else {
-            self.spill.push(e);
+        if let Err(full) = self.fixed.try_push(e) {
+            self.spill.push(full.element());
         }
-        self.len += 1;
     }
     #[inline]
     fn pop(&mut self) -> Option<Entry> {
-        if self.len == 0 {
-            return None;
-        }
-        self.len -= 1;
-        if self.len < STACK {
-            Some(self.fixed[self.len])
-        } else {
-            self.spill.pop()
-        }
+        self.spill.pop().or_else(|| self.fixed.pop())
     }
 }
 
