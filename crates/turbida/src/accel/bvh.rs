@@ -91,7 +91,7 @@ struct Entry {
 /// The traversal stack: a fixed-capacity array, and a heap spill past [`STACK`] entries (only
 /// for pathologically deep trees, whose depth the build bounds only by `MEDIAN_DEPTH` + 33).
 /// `ArrayVec` leaves the unused slots uninitialised: zeroing a `[Entry; 32]` on every call
-/// was 7 % of a cloud render, whose rays each test a 12-triangle cube.
+/// cost 9 % of a cloud render (1.04 → 0.95 s), whose rays each test a 12-triangle cube.
 struct Stack {
     fixed: arrayvec::ArrayVec<Entry, STACK>,
     spill: Vec<Entry>,

@@ -263,19 +263,17 @@ impl LightSampler {
         }
         // With lights at infinity only, the spatial rule is the power rule everywhere (both
         // weigh them by E): keep no bounds, and `sample`/`pmf` read the constant table.
-        let bounds: Vec<LightBound> = if kind == LightSamplerKind::Spatial {
+        let mut bounds: Vec<LightBound> = if kind == LightSamplerKind::Spatial {
             lights.iter().map(LightBound::of).collect()
         } else {
             Vec::new()
         };
-        let bounds = if bounds
+        if bounds
             .iter()
             .all(|b| matches!(b, LightBound::Infinite { .. }))
         {
-            Vec::new()
-        } else {
-            bounds
-        };
+            bounds.clear();
+        }
         Self {
             kind,
             pmf,
