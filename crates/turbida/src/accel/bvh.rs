@@ -10,23 +10,34 @@
 //! over small scenes is deep relative to its primitive count (the Cornell box: 43 nodes for
 //! 30 primitives, 15 box tests per ray); the wide tree tests the same boxes in a quarter of
 //! the steps.
+//!
+//! Leaves hold their triangles as [`Tri4`] packs, four tested per SSE instruction sequence
+//! without branches (Embree's `Triangle4`), and the SAH counts a leaf's triangles in packs
+//! ([`leaf_cost`]), so leaves gather up to four triangles where one pack test is cheaper
+//! than a further split. On the peer scene `homo_null_envmap` (8,700 triangles, a ray starts
+//! inside a sphere mesh) one-triangle-at-a-time leaves tested 16.7 triangles per ray, 2.6
+//! per leaf, with a data-dependent branch on each; the packs cut that render by 26 %.
 
+use super::tri4::{LANES, Ray4, Tri4};
 use crate::math::{Bounds3, Ray, Vec3, Vec4, gamma};
-use crate::shape::{PrimitiveHit, Shape, SurfaceHit, Triangle};
+use crate::shape::{PrimitiveHit, Shape, SurfaceHit};
 use std::sync::Arc;
 
 /// SAH bins per split (pbrt-v4 uses 12).
 const N_BINS: usize = 12;
 /// Leaves never hold more primitives than this.
 const MAX_LEAF: usize = 8;
-/// Cost of a traversal step relative to a primitive test (pbrt-v4: 1/2).
-const TRAVERSAL_COST: f32 = 0.5;
+/// Cost of a traversal step relative to a [`Tri4`] test (pbrt-v4: 1/2 of a triangle test).
+/// On `homo_null_envmap` (64², 64 spp, 1 thread) 0.5 gave 2.24–2.30 s, 1 gave 1.98–2.17 s
+/// and 2 gave 1.88–1.95 s, but 2 was slower on `homo_obj_inside_medium` (1.96–2.04 s
+/// against 1.86–2.03 s): 1 is kept.
+const TRAVERSAL_COST: f32 = 1.0;
 /// Past this depth splits are by median count, so depth stays below `STACK` (each median
 /// split halves the range, adding at most 32 levels).
 const MEDIAN_DEPTH: usize = 48;
 /// Entries of the traversal stack kept in a fixed array: each wide level leaves at most 3
 /// siblings on the stack, so this covers 10 levels (a million primitives in a balanced
-/// tree); deeper trees spill to the heap. Small, because the array is zeroed per ray.
+/// tree); deeper trees spill to the heap.
 const STACK: usize = 32;
 /// Children per node of the collapsed tree (one SSE lane each).
 const WIDTH: usize = 4;
@@ -41,18 +52,14 @@ struct PrimRef {
 }
 
 /// [`PrimRef::prim`] of an analytic shape (sphere, rectangle, disk: one primitive, index 0),
-/// which is tested through its shape rather than as a [`Triangle`].
+/// which is tested through its shape rather than as a triangle.
 const ANALYTIC: u32 = u32::MAX;
-
-/// A primitive in leaf order (44 bytes): for a mesh triangle, its vertex and edges gathered
-/// from the mesh at build time, so that testing a candidate reads this record alone rather
-/// than shape → index → vertex arrays; for an analytic shape (`r.prim` = [`ANALYTIC`]) an
-/// unused triangle.
-#[derive(Clone, Copy, Debug)]
-struct LeafPrim {
-    tri: Triangle,
-    r: PrimRef,
-}
+/// [`PrimRef::prim`] of an unused lane of a leaf's last [`Tri4`].
+const UNUSED: u32 = u32::MAX - 1;
+/// Flag in a leaf's pack count ([`WideNode::count`], [`Entry::count`]): some lane of the leaf
+/// is an analytic shape, so its lanes are tested one by one, in order (analytic shapes are
+/// few: lights, spheres; their leaves are rare).
+const MIXED: u8 = 0x80;
 
 /// Build-time record of a primitive.
 #[derive(Clone, Copy)]
@@ -60,19 +67,25 @@ struct BuildPrim {
     bounds: Bounds3,
     centroid: Vec3,
     r: PrimRef,
+    /// An analytic shape, tested alone, rather than a triangle, tested [`LANES`] at a time.
+    analytic: bool,
+}
+
+/// SAH cost of intersecting `n_tri` triangles and `n_analytic` analytic shapes, in units of
+/// one [`Tri4`] test: triangles go [`LANES`] to a pack, analytic shapes one per test (Embree
+/// weighs its leaves in blocks of four the same way).
+fn leaf_cost(n_tri: usize, n_analytic: usize) -> f32 {
+    (n_tri.div_ceil(LANES) + n_analytic) as f32
 }
 
 /// A node of the 4-wide tree (128 bytes, two cache lines): lane `i` is child `i`'s box and,
-/// for `count[i] > 0`, a leaf of `count[i]` primitives from `child[i]` in `prims`, else the
-/// interior node `child[i]`. Lanes at or past `n` are unused and masked off.
+/// for `count[i] > 0`, a leaf of `count[i] & !MIXED` [`Tri4`] packs from `child[i]` in
+/// `packs`, else the interior node `child[i]`. Lanes at or past `n` are unused and masked off.
 #[derive(Clone, Copy, Debug)]
 struct WideNode {
-    min_x: Vec4,
-    min_y: Vec4,
-    min_z: Vec4,
-    max_x: Vec4,
-    max_y: Vec4,
-    max_z: Vec4,
+    /// The lanes' box coordinates: `b[a]` the minima and `b[3 + a]` the maxima along axis
+    /// `a`, so that a ray picks its near and far planes by the signs of its direction.
+    b: [Vec4; 6],
     child: [u32; WIDTH],
     count: [u8; WIDTH],
     /// Bit `i` is set for a used lane `i`.
@@ -120,6 +133,10 @@ impl Stack {
 struct RayBoxes {
     o: [Vec4; 3],
     inv_d: [Vec4; 3],
+    /// Per axis, the index in [`WideNode::b`] of the plane the ray meets first (the minimum
+    /// for a positive direction component, the maximum for a negative one), and of the other.
+    near: [usize; 3],
+    far: [usize; 3],
 }
 
 impl RayBoxes {
@@ -135,17 +152,18 @@ impl RayBoxes {
                 1.0 / d
             }
         };
+        let inv_d = [inv(ray.d.x), inv(ray.d.y), inv(ray.d.z)];
+        let near = |a: usize| if inv_d[a] < 0.0 { 3 + a } else { a };
         Self {
             o: [
                 Vec4::splat(ray.o.x),
                 Vec4::splat(ray.o.y),
                 Vec4::splat(ray.o.z),
             ],
-            inv_d: [
-                Vec4::splat(inv(ray.d.x)),
-                Vec4::splat(inv(ray.d.y)),
-                Vec4::splat(inv(ray.d.z)),
-            ],
+            inv_d: inv_d.map(Vec4::splat),
+            near: [near(0), near(1), near(2)],
+            // The other plane of the same axis: a ↔ 3 + a.
+            far: [near(0), near(1), near(2)].map(|i| if i < 3 { i + 3 } else { i - 3 }),
         }
     }
 
@@ -154,21 +172,16 @@ impl RayBoxes {
     /// entry distances.
     #[inline]
     fn hit(&self, n: &WideNode, t_max: f32) -> (u32, Vec4) {
-        let tx0 = (n.min_x - self.o[0]) * self.inv_d[0];
-        let tx1 = (n.max_x - self.o[0]) * self.inv_d[0];
-        let ty0 = (n.min_y - self.o[1]) * self.inv_d[1];
-        let ty1 = (n.max_y - self.o[1]) * self.inv_d[1];
-        let tz0 = (n.min_z - self.o[2]) * self.inv_d[2];
-        let tz1 = (n.max_z - self.o[2]) * self.inv_d[2];
-        let t_near = tx0
-            .min(tx1)
-            .max(ty0.min(ty1))
-            .max(tz0.min(tz1))
+        // (b − o)/d is monotone in b, so the near plane's t is the smaller of the two: the
+        // same values as taking min and max of both, in fewer operations.
+        let t = |i: usize, a: usize| (n.b[i] - self.o[a]) * self.inv_d[a];
+        let t_near = t(self.near[0], 0)
+            .max(t(self.near[1], 1))
+            .max(t(self.near[2], 2))
             .max(Vec4::ZERO);
-        let t_far = tx0
-            .max(tx1)
-            .min(ty0.max(ty1))
-            .min(tz0.max(tz1))
+        let t_far = t(self.far[0], 0)
+            .min(t(self.far[1], 1))
+            .min(t(self.far[2], 2))
             .min(Vec4::splat(t_max))
             * (1.0 + 2.0 * gamma(3));
         (t_near.cmple(t_far).bitmask() & u32::from(n.valid), t_near)
@@ -191,8 +204,14 @@ enum BuildNode {
 #[derive(Clone, Debug)]
 pub struct Aggregate {
     shapes: Vec<Arc<Shape>>,
-    /// Primitives in leaf order.
-    prims: Vec<LeafPrim>,
+    /// Leaf primitives, [`LANES`] to a pack, in leaf order: for a mesh triangle its vertex
+    /// and edges gathered from the mesh at build time, so that testing a leaf reads its packs
+    /// alone rather than shape → index → vertex arrays; for an analytic shape or an unused
+    /// lane, the zero triangle (never hit).
+    packs: Vec<Tri4>,
+    /// What lane `i` of pack `k` is: `refs[LANES * k + i]` (read for a leaf with analytic
+    /// shapes, and once per ray for the closest hit).
+    refs: Vec<PrimRef>,
     /// The 4-wide tree, root first (empty for an empty scene).
     nodes: Vec<WideNode>,
     /// Bounds of everything (the root's box, which no lane holds).
@@ -237,45 +256,35 @@ impl Aggregate {
                         shape: s as u32,
                         prim: i,
                     },
+                    analytic: !matches!(**shape, Shape::Mesh(_)),
                 });
             }
         }
-        let mut nodes = Vec::new();
+        let mut out = Flat {
+            shapes,
+            prims: &[],
+            nodes: Vec::new(),
+            packs: Vec::new(),
+            refs: Vec::new(),
+        };
         let mut bounds = Bounds3::EMPTY;
         if !prims.is_empty() {
             let root = build(&mut prims, 0, 0);
             bounds = root.bounds();
+            out.prims = &prims;
             // A root leaf (a single primitive, or a few coincident ones) becomes a one-lane
             // node, so that traversal always starts at an interior node.
             let lanes = match &root {
                 BuildNode::Leaf { .. } => vec![&root],
                 BuildNode::Interior { .. } => collapse(&root),
             };
-            flatten(&lanes, &mut nodes);
+            out.node(&lanes);
         }
-        let prims = prims
-            .iter()
-            .map(|p| match &*shapes[p.r.shape as usize] {
-                Shape::Mesh(m) => LeafPrim {
-                    tri: m.triangle(p.r.prim),
-                    r: p.r,
-                },
-                _ => LeafPrim {
-                    tri: Triangle {
-                        p0: Vec3::ZERO,
-                        e1: Vec3::ZERO,
-                        e2: Vec3::ZERO,
-                    },
-                    r: PrimRef {
-                        shape: p.r.shape,
-                        prim: ANALYTIC,
-                    },
-                },
-            })
-            .collect();
+        let (nodes, packs, refs) = (out.nodes, out.packs, out.refs);
         Self {
             shapes: shapes.to_vec(),
-            prims,
+            packs,
+            refs,
             nodes,
             bounds,
         }
@@ -293,23 +302,26 @@ impl Aggregate {
         &self.shapes
     }
 
-    /// The t-only test of primitive `p`: its triangle, or its analytic shape.
-    #[inline]
-    fn intersect_prim_t(&self, p: &LeafPrim, ray: &Ray, t_max: f32) -> Option<PrimitiveHit> {
-        if p.r.prim == ANALYTIC {
-            self.shapes[p.r.shape as usize].intersect_primitive_t(0, ray, t_max)
-        } else {
-            p.tri.intersect_t(ray, t_max)
+    /// The t-only test of the primitive in slot `i` of `refs`/`packs`, for leaves with
+    /// analytic shapes: its triangle, or its analytic shape, or nothing for an unused lane.
+    #[inline(never)]
+    fn intersect_slot_t(&self, i: usize, ray: &Ray, t_max: f32) -> Option<PrimitiveHit> {
+        let r = self.refs[i];
+        match r.prim {
+            ANALYTIC => self.shapes[r.shape as usize].intersect_primitive_t(0, ray, t_max),
+            UNUSED => None,
+            _ => self.packs[i / LANES].get(i % LANES).intersect_t(ray, t_max),
         }
     }
 
-    /// Visit leaves the ray may reach, nearest first; `visit(prim, t_max)` returns a new
-    /// `t_max` if it found a closer hit and `true` to stop.
+    /// Visit leaves the ray may reach, nearest first; `visit(first_pack, count, t_max)`
+    /// (`count` as in [`WideNode::count`]) returns a new `t_max` if it found a closer hit and
+    /// `true` to stop.
     fn traverse(
         &self,
         ray: &Ray,
         mut t_max: f32,
-        mut visit: impl FnMut(&LeafPrim, f32) -> (f32, bool),
+        mut visit: impl FnMut(usize, u8, f32) -> (f32, bool),
     ) {
         if self.nodes.is_empty() || self.bounds.intersect(ray.o, ray.d.recip(), t_max).is_none() {
             return;
@@ -333,14 +345,11 @@ impl Aggregate {
                 continue;
             }
             if e.count > 0 {
-                let first = e.child as usize;
-                for p in &self.prims[first..first + usize::from(e.count)] {
-                    let (t, stop) = visit(p, t_max);
-                    if stop {
-                        return;
-                    }
-                    t_max = t;
+                let (t, stop) = visit(e.child as usize, e.count, t_max);
+                if stop {
+                    return;
                 }
+                t_max = t;
                 continue;
             }
             let node = &self.nodes[e.child as usize];
@@ -379,6 +388,52 @@ impl Aggregate {
         }
     }
 
+    /// The closest hit with t in (0, `t_max`) among the leaf of `count` packs from `first`,
+    /// as the slot in `refs` and the hit: of equally near primitives, the first in leaf
+    /// order, as testing them one by one in order with a shrinking `t_max` would keep.
+    #[inline]
+    fn leaf_closest(
+        &self,
+        first: usize,
+        count: u8,
+        ray: &Ray,
+        r4: &Ray4,
+        mut t_max: f32,
+    ) -> Option<(usize, PrimitiveHit)> {
+        let packs = first..first + usize::from(count & !MIXED);
+        let mut best = None;
+        if count & MIXED != 0 {
+            for i in packs.start * LANES..packs.end * LANES {
+                if let Some(h) = self.intersect_slot_t(i, ray, t_max) {
+                    best = Some((i, h));
+                    t_max = h.t;
+                }
+            }
+        } else {
+            for k in packs {
+                if let Some((lane, h)) = self.packs[k].intersect(r4, t_max).closest() {
+                    best = Some((LANES * k + lane, h));
+                    t_max = h.t;
+                }
+            }
+        }
+        best
+    }
+
+    /// Whether the leaf of `count` packs from `first` has a hit with t in (0, `t_max`).
+    #[inline]
+    fn leaf_occluded(&self, first: usize, count: u8, ray: &Ray, r4: &Ray4, t_max: f32) -> bool {
+        let packs = first..first + usize::from(count & !MIXED);
+        if count & MIXED != 0 {
+            (packs.start * LANES..packs.end * LANES)
+                .any(|i| self.intersect_slot_t(i, ray, t_max).is_some())
+        } else {
+            packs
+                .into_iter()
+                .any(|k| self.packs[k].intersect(r4, t_max).mask != 0)
+        }
+    }
+
     /// Closest hit with t in (0, `t_max`): the shape index and the hit.
     ///
     /// Candidates are tested for t alone; the [`SurfaceHit`] is built once, for the closest.
@@ -393,17 +448,19 @@ impl Aggregate {
     /// end before the surface (building the hit was 8 % of a cloud render).
     #[must_use]
     pub fn intersect_t(&self, ray: &Ray, t_max: f32) -> Option<ClosestHit> {
+        let r4 = Ray4::new(ray);
         let mut best = None;
-        self.traverse(ray, t_max, |p, t_max| {
-            match self.intersect_prim_t(p, ray, t_max) {
+        self.traverse(ray, t_max, |first, count, t_max| {
+            match self.leaf_closest(first, count, ray, &r4, t_max) {
                 Some(h) => {
-                    best = Some((p.r, h));
-                    (h.t, false)
+                    best = Some(h);
+                    (h.1.t, false)
                 }
                 None => (t_max, false),
             }
         });
-        let (r, h) = best?;
+        let (i, h) = best?;
+        let r = self.refs[i];
         Some(ClosestHit {
             shape: r.shape,
             prim: if r.prim == ANALYTIC { 0 } else { r.prim },
@@ -420,9 +477,10 @@ impl Aggregate {
     /// Whether anything is hit with t in (0, `t_max`).
     #[must_use]
     pub fn occluded(&self, ray: &Ray, t_max: f32) -> bool {
+        let r4 = Ray4::new(ray);
         let mut hit = false;
-        self.traverse(ray, t_max, |p, t_max| {
-            hit = self.intersect_prim_t(p, ray, t_max).is_some();
+        self.traverse(ray, t_max, |first, count, t_max| {
+            hit = self.leaf_occluded(first, count, ray, &r4, t_max);
             (t_max, hit)
         });
         hit
@@ -434,6 +492,7 @@ impl Aggregate {
 fn build(prims: &mut [BuildPrim], first: usize, depth: usize) -> BuildNode {
     let bounds = prims.iter().fold(Bounds3::EMPTY, |b, p| b.union(p.bounds));
     let n = prims.len();
+    let n_analytic = prims.iter().filter(|p| p.analytic).count();
     let leaf = BuildNode::Leaf {
         bounds,
         first,
@@ -453,7 +512,7 @@ fn build(prims: &mut [BuildPrim], first: usize, depth: usize) -> BuildNode {
             return leaf;
         }
         n / 2
-    } else if depth >= MEDIAN_DEPTH || n <= 2 {
+    } else if depth >= MEDIAN_DEPTH {
         prims.select_nth_unstable_by(n / 2, |a, b| a.centroid[axis].total_cmp(&b.centroid[axis]));
         n / 2
     } else {
@@ -461,26 +520,31 @@ fn build(prims: &mut [BuildPrim], first: usize, depth: usize) -> BuildNode {
             let b = ((p.centroid[axis] - lo) / (hi - lo) * N_BINS as f32) as usize;
             b.min(N_BINS - 1)
         };
-        let mut counts = [0usize; N_BINS];
+        // Per bin: triangle and analytic-shape counts, and the bounds.
+        let mut counts = [(0usize, 0usize); N_BINS];
         let mut boxes = [Bounds3::EMPTY; N_BINS];
         for p in prims.iter() {
             let b = bin_of(p);
-            counts[b] += 1;
+            if p.analytic {
+                counts[b].1 += 1;
+            } else {
+                counts[b].0 += 1;
+            }
             boxes[b] = boxes[b].union(p.bounds);
         }
-        // Sweep: cost of splitting after bin i, as below-count·area + above-count·area.
+        // Sweep: cost of splitting after bin i, as below-cost·area + above-cost·area.
         let mut cost = [0.0f32; N_BINS - 1];
-        let (mut acc_b, mut acc_n) = (Bounds3::EMPTY, 0usize);
+        let (mut acc_b, mut acc_n) = (Bounds3::EMPTY, (0usize, 0usize));
         for i in 0..N_BINS - 1 {
             acc_b = acc_b.union(boxes[i]);
-            acc_n += counts[i];
-            cost[i] = acc_n as f32 * acc_b.surface_area();
+            acc_n = (acc_n.0 + counts[i].0, acc_n.1 + counts[i].1);
+            cost[i] = leaf_cost(acc_n.0, acc_n.1) * acc_b.surface_area();
         }
-        let (mut acc_b, mut acc_n) = (Bounds3::EMPTY, 0usize);
+        let (mut acc_b, mut acc_n) = (Bounds3::EMPTY, (0usize, 0usize));
         for i in (1..N_BINS).rev() {
             acc_b = acc_b.union(boxes[i]);
-            acc_n += counts[i];
-            cost[i - 1] += acc_n as f32 * acc_b.surface_area();
+            acc_n = (acc_n.0 + counts[i].0, acc_n.1 + counts[i].1);
+            cost[i - 1] += leaf_cost(acc_n.0, acc_n.1) * acc_b.surface_area();
         }
         let (best, &min_cost) = cost
             .iter()
@@ -489,7 +553,8 @@ fn build(prims: &mut [BuildPrim], first: usize, depth: usize) -> BuildNode {
             .unwrap_or((0, &0.0));
         let sa = bounds.surface_area();
         let split_cost = TRAVERSAL_COST + if sa > 0.0 { min_cost / sa } else { 0.0 };
-        if n <= MAX_LEAF && split_cost >= n as f32 {
+        // An analytic shape gets a leaf of its own, so that triangle leaves stay all-pack.
+        if n <= MAX_LEAF && n_analytic == 0 && split_cost >= leaf_cost(n, 0) {
             return leaf;
         }
         let m = partition(prims, |p| bin_of(p) <= best);
@@ -570,36 +635,78 @@ fn collapse(node: &BuildNode) -> Vec<&BuildNode> {
     lanes
 }
 
-/// Depth-first flattening of a wide node with children `lanes` (and, recursively, of its
-/// interior children); returns the node's index. Parents precede their children.
-fn flatten(lanes: &[&BuildNode], out: &mut Vec<WideNode>) -> u32 {
-    let me = out.len();
-    let lane = |f: fn(&Bounds3) -> f32, i: usize| lanes.get(i).map_or(0.0, |c| f(&c.bounds()));
-    let v4 = |f: fn(&Bounds3) -> f32| Vec4::new(lane(f, 0), lane(f, 1), lane(f, 2), lane(f, 3));
-    out.push(WideNode {
-        min_x: v4(|b| b.min.x),
-        min_y: v4(|b| b.min.y),
-        min_z: v4(|b| b.min.z),
-        max_x: v4(|b| b.max.x),
-        max_y: v4(|b| b.max.y),
-        max_z: v4(|b| b.max.z),
-        child: [0; WIDTH],
-        count: [0; WIDTH],
-        valid: (1u8 << lanes.len()) - 1,
-    });
-    for (i, c) in lanes.iter().enumerate() {
-        match c {
-            BuildNode::Leaf { first, count, .. } => {
-                out[me].child[i] = *first as u32;
-                out[me].count[i] = *count as u8;
-            }
-            BuildNode::Interior { .. } => {
-                let k = flatten(&collapse(c), out);
-                out[me].child[i] = k;
-            }
+/// The output of flattening: wide nodes, leaf packs and their primitive references, built
+/// from the binary tree over `prims` (in leaf order) of `shapes`.
+struct Flat<'a> {
+    shapes: &'a [Arc<Shape>],
+    prims: &'a [BuildPrim],
+    nodes: Vec<WideNode>,
+    packs: Vec<Tri4>,
+    refs: Vec<PrimRef>,
+}
+
+impl Flat<'_> {
+    /// Depth-first flattening of a wide node with children `lanes` (and, recursively, of its
+    /// interior children); returns the node's index. Parents precede their children.
+    fn node(&mut self, lanes: &[&BuildNode]) -> u32 {
+        let me = self.nodes.len();
+        let lane = |f: fn(&Bounds3) -> f32, i: usize| lanes.get(i).map_or(0.0, |c| f(&c.bounds()));
+        let v4 = |f: fn(&Bounds3) -> f32| Vec4::new(lane(f, 0), lane(f, 1), lane(f, 2), lane(f, 3));
+        self.nodes.push(WideNode {
+            b: [
+                v4(|b| b.min.x),
+                v4(|b| b.min.y),
+                v4(|b| b.min.z),
+                v4(|b| b.max.x),
+                v4(|b| b.max.y),
+                v4(|b| b.max.z),
+            ],
+            child: [0; WIDTH],
+            count: [0; WIDTH],
+            valid: (1u8 << lanes.len()) - 1,
+        });
+        for (i, c) in lanes.iter().enumerate() {
+            let (child, count) = match c {
+                BuildNode::Leaf { first, count, .. } => self.leaf(*first, *count),
+                BuildNode::Interior { .. } => (self.node(&collapse(c)), 0),
+            };
+            self.nodes[me].child[i] = child;
+            self.nodes[me].count[i] = count;
         }
+        me as u32
     }
-    me as u32
+
+    /// Packs for the leaf of `count` primitives from `first` in `prims`: its first pack and
+    /// its pack count, with [`MIXED`] if it holds an analytic shape.
+    fn leaf(&mut self, first: usize, count: usize) -> (u32, u8) {
+        let start = self.packs.len();
+        let mut mixed = 0;
+        for group in self.prims[first..first + count].chunks(LANES) {
+            let mut pack = Tri4::EMPTY;
+            for (i, p) in group.iter().enumerate() {
+                if let Shape::Mesh(m) = &*self.shapes[p.r.shape as usize] {
+                    pack.set(i, &m.triangle(p.r.prim));
+                    self.refs.push(p.r);
+                } else {
+                    mixed = MIXED;
+                    self.refs.push(PrimRef {
+                        shape: p.r.shape,
+                        prim: ANALYTIC,
+                    });
+                }
+            }
+            for _ in group.len()..LANES {
+                self.refs.push(PrimRef {
+                    shape: 0,
+                    prim: UNUSED,
+                });
+            }
+            self.packs.push(pack);
+        }
+        let n = self.packs.len() - start;
+        debug_assert!(n > 0 && n < usize::from(MIXED));
+        (start as u32, n as u8 | mixed)
+    }
 }
 
 #[cfg(test)]
@@ -658,17 +765,23 @@ mod tests {
 
     #[test]
     fn record_sizes() {
-        // The memory per primitive stated in the docs: a leaf record, and per wide node.
-        assert_eq!(std::mem::size_of::<LeafPrim>(), 44);
+        // The memory per primitive stated in the docs: a leaf pack and its references, and
+        // per wide node.
+        assert_eq!(std::mem::size_of::<Tri4>(), 144);
+        assert_eq!(std::mem::size_of::<PrimRef>(), 8);
         assert_eq!(std::mem::size_of::<WideNode>(), 128);
         let shapes = random_scene(&mut Pcg32::new(SEED, 0), 20_000, 0.1, 0);
         let agg = Aggregate::new(&shapes);
-        let per_prim = (agg.prims.len() * std::mem::size_of::<LeafPrim>()
+        let n_prims = agg.refs.iter().filter(|r| r.prim != UNUSED).count();
+        let per_prim = (agg.packs.len() * std::mem::size_of::<Tri4>()
+            + agg.refs.len() * std::mem::size_of::<PrimRef>()
             + agg.nodes.len() * std::mem::size_of::<WideNode>()) as f64
-            / agg.prims.len() as f64;
+            / n_prims as f64;
         eprintln!(
-            "{} primitives, {} wide nodes: {per_prim:.1} bytes per primitive",
-            agg.prims.len(),
+            "{n_prims} primitives in {} packs ({:.2} lanes used of {LANES}), {} wide nodes: \
+             {per_prim:.1} bytes per primitive",
+            agg.packs.len(),
+            n_prims as f64 / agg.packs.len() as f64,
             agg.nodes.len()
         );
     }
@@ -681,7 +794,17 @@ mod tests {
         let (mut hits, mut occl) = (0, 0);
         for k in 0..N_RAYS {
             let o = 6.0 * Vec3::new(rng.uniform(), rng.uniform(), rng.uniform()) - 3.0;
-            let ray = Ray::new(o, sample_uniform_sphere(rng.uniform2()));
+            let mut d = sample_uniform_sphere(rng.uniform2());
+            if k % 5 == 0 {
+                // Along an axis, either way, with ±0 in the other components: the box test
+                // picks near and far planes by the sign of each component.
+                let axis = k / 5 % 3;
+                let sign = if k / 15 % 2 == 0 { 1.0 } else { -1.0 };
+                let zero = if k / 30 % 2 == 0 { 0.0 } else { -0.0 };
+                d = Vec3::splat(zero);
+                d[axis] = sign;
+            }
+            let ray = Ray::new(o, d);
             let t_max = if k % 2 == 0 {
                 f32::INFINITY
             } else {

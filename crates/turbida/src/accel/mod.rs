@@ -1,5 +1,6 @@
 //! Ray-tracing acceleration: a binned-SAH BVH over the primitives of all shapes.
 
 mod bvh;
+mod tri4;
 
 pub use bvh::{Aggregate, ClosestHit};
