@@ -82,7 +82,12 @@ where
     }
     let t_max = t_max * len;
     let ray = Ray::new(ray.o, ray.d / len);
-    let mut u = u;
+    // Optical depth (at the hero wavelength) left to the next tentative collision, Exp(1):
+    // one draw per collision, not one per majorant segment. The exponential is memoryless,
+    // so the depth a flight has not used up in one segment carries over to the next with the
+    // same distribution as a fresh draw (pbrt-v4 draws afresh per segment; on the 16³
+    // majorant grid of a cloud that was a logarithm and a random number per cell crossed).
+    let mut tau = sample_exponential(u, 1.0);
     let mut t_maj = SampledSpectrum::ONE;
     for seg in medium.majorants(&ray, t_max, wl) {
         // An infinite segment of zero majorant contributes exp(0) = 1, not exp(NaN).
@@ -109,10 +114,10 @@ where
             t_maj *= rel(span(seg.t_min));
             continue;
         }
+        let sigma_0 = seg.sigma_maj[0];
         let mut t_min = seg.t_min;
         loop {
-            let t = t_min + sample_exponential(u, seg.sigma_maj[0]);
-            u = rng.uniform();
+            let t = t_min + tau / sigma_0;
             if t < seg.t_max {
                 t_maj *= rel(t - t_min);
                 let p = ray.at(t);
@@ -122,8 +127,12 @@ where
                 }
                 t_maj = SampledSpectrum::ONE;
                 t_min = t;
+                tau = sample_exponential(rng.uniform(), 1.0);
             } else {
-                t_maj *= rel(span(t_min));
+                // The segment used σ_maj·Δt of the depth (never below 0 from rounding).
+                let dt = span(t_min);
+                tau = (tau - sigma_0 * dt).max(0.0);
+                t_maj *= rel(dt);
                 break;
             }
         }
