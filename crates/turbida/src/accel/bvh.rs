@@ -468,6 +468,13 @@ impl Aggregate {
         })
     }
 
+    /// The point and geometric normal of [`Aggregate::surface_hit`] alone (see
+    /// [`Shape::point_normal`]).
+    #[must_use]
+    pub fn point_normal(&self, ray: &Ray, hit: &ClosestHit) -> (Vec3, Vec3) {
+        self.shapes[hit.shape as usize].point_normal(hit.prim, ray, hit.hit)
+    }
+
     /// The full hit of an [`Aggregate::intersect_t`] result, for the same `ray`.
     #[must_use]
     pub fn surface_hit(&self, ray: &Ray, hit: &ClosestHit) -> SurfaceHit {

@@ -223,9 +223,17 @@ pub fn volpath_li(
             break;
         };
         let shape_id = closest.shape;
-        let hit = scene.aggregate.surface_hit(&ray, &closest);
         t_max = f32::INFINITY;
         let info = &scene.shape_info[shape_id as usize];
+        let material = &scene.materials[info.material as usize];
+        if material.is_null() && info.light.is_none() {
+            // Index-matched boundary that emits nothing: only its point and normal matter.
+            let (p, ng) = scene.aggregate.point_normal(&ray, &closest);
+            medium = medium_after(info, medium, ray.d, ng);
+            ray = Ray::new(offset_ray_origin(p, ng, ray.d), ray.d);
+            continue;
+        }
+        let hit = scene.aggregate.surface_hit(&ray, &closest);
 
         // ---- Emission of a surface that was hit -----------------------------------------------
         if let Some(li) = info.light {
@@ -244,7 +252,6 @@ pub fn volpath_li(
             }
         }
 
-        let material = &scene.materials[info.material as usize];
         if material.is_null() {
             // Index-matched boundary: same direction, possibly a new medium.
             medium = medium_after(info, medium, ray.d, hit.ng);
@@ -533,10 +540,12 @@ fn shadow_contribution(
             return SampledSpectrum::ZERO;
         }
         let Some(closest) = hit else { break };
-        let h = scene.aggregate.surface_hit(&ray, &closest);
         let info = &scene.shape_info[closest.shape as usize];
         let material = &scene.materials[info.material as usize];
-        if !material.is_null() {
+        let (p, ng) = if material.is_null() {
+            scene.aggregate.point_normal(&ray, &closest)
+        } else {
+            let h = scene.aggregate.surface_hit(&ray, &closest);
             let frame = Frame::from_zx(h.ns, h.dpdu);
             let tr = material
                 .bsdf(h.uv, wl)
@@ -545,9 +554,10 @@ fn shadow_contribution(
                 return SampledSpectrum::ZERO;
             }
             t_ray *= tr;
-        }
-        medium = medium_after(info, medium, dir, h.ng);
-        o = offset_ray_origin(h.p, h.ng, dir);
+            (h.p, h.ng)
+        };
+        medium = medium_after(info, medium, dir, ng);
+        o = offset_ray_origin(p, ng, dir);
     }
     r_l *= r_p * light_pdf;
     r_u *= r_p * scatter_pdf;

@@ -359,6 +359,15 @@ impl TriangleMesh {
         if self.flip_normals { -n } else { n }
     }
 
+    /// The point and geometric normal of [`TriangleMesh::surface_hit`].
+    #[must_use]
+    pub fn point_normal(&self, i: u32, h: PrimitiveHit) -> (Vec3, Vec3) {
+        let [p0, p1, p2] = self.corners(i);
+        let (b1, b2) = (h.st.x, h.st.y);
+        let b0 = 1.0 - b1 - b2;
+        (b0 * p0 + b1 * p1 + b2 * p2, self.face_normal(i))
+    }
+
     /// Point, normals, uv and ∂p/∂u of triangle `i` at barycentrics (b1, b2).
     fn surface_at(&self, i: u32, b1: f32, b2: f32) -> (Vec3, Vec3, Vec3, Vec2, Vec3) {
         let tri = self.indices[i as usize];

@@ -143,6 +143,20 @@ impl Shape {
             Self::Mesh(s) => s.surface_hit(i, h),
         }
     }
+    /// The point and geometric normal of [`Shape::surface_hit`] alone (the same values), for
+    /// crossing a null boundary, which needs nothing else: a mesh skips its shading normal,
+    /// uv and ∂p/∂u (building the full hit was 5 % of a cloud render, whose rays cross a
+    /// 12-triangle box).
+    #[must_use]
+    pub fn point_normal(&self, i: u32, ray: &Ray, h: PrimitiveHit) -> (Vec3, Vec3) {
+        match self {
+            Self::Mesh(s) => s.point_normal(i, h),
+            _ => {
+                let s = self.surface_hit(i, ray, h);
+                (s.p, s.ng)
+            }
+        }
+    }
     /// The normal of a flat shape whose every point faces one way (rectangle, disk, a
     /// planar mesh), else `None`.
     #[must_use]

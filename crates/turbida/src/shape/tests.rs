@@ -659,3 +659,44 @@ fn planar_normal_of_flat_shapes_only() {
     let s = Shape::Sphere(Sphere::new(Vec3::ZERO, 1.0, Transform::IDENTITY, false).unwrap());
     assert_eq!(s.planar_normal(), None);
 }
+
+/// [`Shape::point_normal`] gives exactly [`Shape::surface_hit`]'s point and geometric normal,
+/// for every shape kind, flipped or not, with and without vertex normals.
+#[test]
+fn point_normal_equals_the_full_hit() {
+    const N_RAYS: usize = 2000;
+    let mut rng = Pcg32::new(5, 0);
+    let t = Transform::translate(Vec3::new(0.1, -0.2, 0.3));
+    let mut shapes = vec![
+        sphere([0.0, 0.0, 0.0], 1.0, t, false),
+        sphere([0.0, 0.0, 0.0], 1.0, t, true),
+        Shape::Rectangle(Rectangle::new(t, false).unwrap()),
+        Shape::Disk(Disk::new(t, true).unwrap()),
+        Shape::Mesh(TriangleMesh::cube(t, false).unwrap()),
+        Shape::Mesh(TriangleMesh::cube(t, true).unwrap()),
+    ];
+    // An OBJ with vertex normals (the shading normal differs from ng), and with face normals.
+    let dir = temp_dir("point_normal");
+    let bg = write(&dir, "background.obj", BACKGROUND_OBJ.as_bytes());
+    shapes.push(obj(&bg, false, false));
+    shapes.push(obj(&bg, true, true));
+    for s in &shapes {
+        let mut hits = 0;
+        for _ in 0..N_RAYS {
+            let o = 6.0 * Vec3::new(rng.uniform(), rng.uniform(), rng.uniform()) - 3.0;
+            // Aimed into the shape's bounds, so that most rays hit.
+            let b = s.bounds();
+            let u = Vec3::new(rng.uniform(), rng.uniform(), rng.uniform());
+            let target = b.min + (b.max - b.min) * u;
+            let ray = Ray::new(o, (target - o).normalize());
+            for i in 0..s.primitive_count() as u32 {
+                if let Some(h) = s.intersect_primitive_t(i, &ray, f32::INFINITY) {
+                    let full = s.surface_hit(i, &ray, h);
+                    assert_eq!(s.point_normal(i, &ray, h), (full.p, full.ng));
+                    hits += 1;
+                }
+            }
+        }
+        assert!(hits > N_RAYS / 4, "{hits} hits");
+    }
+}
