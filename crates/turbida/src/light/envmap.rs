@@ -10,7 +10,7 @@
 use super::{LightLiSample, LightSampleContext, check_transform};
 use crate::math::{INV_PI, Mat3, PI, Transform, Vec2, Vec3};
 use crate::sampling::PiecewiseConstant2D;
-use crate::spectrum::{RgbKind, SampledSpectrum, SampledWavelengths, Spectrum};
+use crate::spectrum::{RgbKind, SampledSpectrum, SampledWavelengths, Spectrum, d65_normalised};
 
 /// Mitsuba's lat-long coordinates of a unit direction (see the module docs).
 #[must_use]
@@ -172,8 +172,14 @@ impl EnvMap {
     /// spectra separately and multiplies them, as Mitsuba 3's spectral textures do (measured
     /// on its `gridvolume`; on edges between bright and dark texels this differs visibly from
     /// blending the spectra themselves).
+    ///
+    /// The D65 factor of illuminant texels is the same for all four, so it multiplies their
+    /// blend once rather than each texel (4 table lookups instead of 16; the environment
+    /// lookups were 16 % of `homo_null_envmap`).
     fn eval_uv(&self, uv: Vec2, wl: &SampledWavelengths) -> SampledSpectrum {
         let mut unit = SampledSpectrum::ZERO;
+        // Illuminant texels' sigmoids, without their D65 factor.
+        let mut unit_d65 = SampledSpectrum::ZERO;
         let mut s = 0.0;
         for (i, w) in self.lookup_weights(uv) {
             if w > 0.0 {
@@ -184,13 +190,18 @@ impl EnvMap {
                         illuminant,
                     } => {
                         s += w * scale;
-                        unit += Spectrum::Rgb {
+                        let v = Spectrum::Rgb {
                             scale: 1.0,
                             coeffs: *coeffs,
-                            illuminant: *illuminant,
+                            illuminant: false,
                         }
                         .sample(wl)
                             * w;
+                        if *illuminant {
+                            unit_d65 += v;
+                        } else {
+                            unit += v;
+                        }
                     }
                     other => {
                         s += w;
@@ -198,6 +209,9 @@ impl EnvMap {
                     }
                 }
             }
+        }
+        if !unit_d65.is_zero() {
+            unit += unit_d65 * SampledSpectrum(wl.lambda.map(d65_normalised));
         }
         unit * s * self.scale
     }
