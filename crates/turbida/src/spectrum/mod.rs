@@ -225,6 +225,20 @@ impl Spectrum {
                     *v = scale * sigmoid_polynomial(*coeffs, l);
                 }
             }
+            // An emitter's RGB (lights are sampled at every vertex): the four sigmoids as one
+            // vector loop, then the D65 factor, in `eval`'s order (the same bits).
+            Self::Rgb {
+                scale,
+                coeffs,
+                illuminant: true,
+            } => {
+                for (v, &l) in v.iter_mut().zip(&wl.lambda) {
+                    *v = scale * sigmoid_polynomial(*coeffs, l);
+                }
+                for (v, &l) in v.iter_mut().zip(&wl.lambda) {
+                    *v *= d65_normalised(l);
+                }
+            }
             _ => {
                 for (v, &l) in v.iter_mut().zip(&wl.lambda) {
                     *v = self.eval(l);

@@ -376,3 +376,53 @@ fn extinction_rgb_is_bounded_like_mitsuba_homogeneous() {
     let u = Spectrum::from_rgb([10.0, 2.0, 10.0], RgbKind::Extinction);
     assert_eq!(u, Spectrum::from_rgb([10.0, 2.0, 10.0], RgbKind::Unbounded));
 }
+
+/// `sample` (with its fast paths: grey sigmoids, vector loops, the illuminant's D65 factor
+/// applied after the sigmoids) gives `eval`'s bits at every wavelength, for every RGB kind,
+/// grey and coloured, and for the other variants.
+#[test]
+fn sample_equals_eval_bit_for_bit() {
+    const N_SPECTRA: usize = 300;
+    const N_WAVELENGTH_SETS: usize = 20;
+    let mut rng = Pcg32::new(17, 0);
+    let mut spectra = vec![
+        Spectrum::Constant(0.7),
+        Spectrum::Blackbody {
+            temperature: 3000.0,
+            scale: 2.0,
+        },
+    ];
+    for k in 0..N_SPECTRA {
+        let kind = [
+            RgbKind::Albedo,
+            RgbKind::Unbounded,
+            RgbKind::Illuminant,
+            RgbKind::Extinction,
+        ][k % 4];
+        let grey = rng.uniform() * 3.0;
+        let rgb = if k % 3 == 0 {
+            [grey; 3]
+        } else {
+            [rng.uniform(), rng.uniform(), rng.uniform()].map(|v| v * 3.0)
+        };
+        spectra.push(Spectrum::from_rgb(rgb, kind));
+    }
+    let mut illuminant_seen = false;
+    for s in &spectra {
+        illuminant_seen |= matches!(
+            s,
+            Spectrum::Rgb {
+                illuminant: true,
+                ..
+            }
+        );
+        for _ in 0..N_WAVELENGTH_SETS {
+            let wl = SampledWavelengths::sample_visible(rng.uniform());
+            let v = s.sample(&wl);
+            for (i, &l) in wl.lambda.iter().enumerate() {
+                assert_eq!(v[i].to_bits(), s.eval(l).to_bits(), "{s:?} at {l} nm");
+            }
+        }
+    }
+    assert!(illuminant_seen);
+}
