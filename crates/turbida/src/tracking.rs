@@ -68,10 +68,42 @@ pub fn sample_t_maj_with<P, G, F>(
     rng: &mut Pcg32,
     wl: &SampledWavelengths,
     medium: &Medium,
+    probe: G,
+    callback: F,
+) -> SampledSpectrum
+where
+    G: FnMut(Vec3) -> P,
+    F: FnMut(Vec3, &P, SampledSpectrum, SampledSpectrum, &mut Pcg32) -> ControlFlow<()>,
+{
+    sample_t_maj_to_surface(ray, t_max, u, rng, wl, medium, |_| None, probe, callback)
+}
+
+/// [`sample_t_maj_with`] for a flight that ends at the first surface along the ray, which
+/// is found only as far as the flight needs it: `surface_before(t)` returns the distance
+/// (in `ray`'s parameter, as `t`) of a surface hit before `t`, if there is one; it is asked
+/// with non-decreasing `t`. The walk stops there, with `T_maj` up to the surface, the same
+/// result as passing that distance as `t_max`: tentative collisions are drawn in order, and
+/// the first one past the surface only says that the flight reached it.
+///
+/// Why: a flight in a dense medium usually scatters long before the next surface, and a
+/// scene query bounded by the first tentative collision visits only the BVH nodes near the
+/// ray's origin (a ray inside a closed mesh otherwise traverses to its far side). For a
+/// majorant that is not grey, `T_maj` depends on where the flight ends, so the surface is
+/// asked for at each segment end as well.
+#[allow(clippy::too_many_arguments)]
+pub fn sample_t_maj_to_surface<P, S, G, F>(
+    ray: &Ray,
+    t_max: f32,
+    u: f32,
+    rng: &mut Pcg32,
+    wl: &SampledWavelengths,
+    medium: &Medium,
+    mut surface_before: S,
     mut probe: G,
     mut callback: F,
 ) -> SampledSpectrum
 where
+    S: FnMut(f32) -> Option<f32>,
     G: FnMut(Vec3) -> P,
     F: FnMut(Vec3, &P, SampledSpectrum, SampledSpectrum, &mut Pcg32) -> ControlFlow<()>,
 {
@@ -82,6 +114,8 @@ where
     }
     let t_max = t_max * len;
     let ray = Ray::new(ray.o, ray.d / len);
+    // The surface before distance `t` along the unit ray.
+    let mut surface_before = |t: f32| surface_before(t / len).map(|ts| ts * len);
     // Optical depth (at the hero wavelength) left to the next tentative collision, Exp(1):
     // one draw per collision, not one per majorant segment. The exponential is memoryless,
     // so the depth a flight has not used up in one segment carries over to the next with the
@@ -109,8 +143,19 @@ where
                     .exp()
             }
         };
+        // Where a non-grey T_maj must stop: a surface inside this segment.
+        let surface_in_segment = |surface_before: &mut dyn FnMut(f32) -> Option<f32>| {
+            if grey {
+                None
+            } else {
+                surface_before(seg.t_max)
+            }
+        };
         if seg.sigma_maj[0] == 0.0 {
             // No tentative collisions at the hero wavelength; carry the others' T_maj.
+            if let Some(ts) = surface_in_segment(&mut surface_before) {
+                return t_maj * rel((ts - seg.t_min).max(0.0));
+            }
             t_maj *= rel(span(seg.t_min));
             continue;
         }
@@ -119,6 +164,10 @@ where
         loop {
             let t = t_min + tau / sigma_0;
             if t < seg.t_max {
+                if let Some(ts) = surface_before(t) {
+                    // The flight reaches the surface first.
+                    return t_maj * rel((ts - t_min).max(0.0));
+                }
                 t_maj *= rel(t - t_min);
                 let p = ray.at(t);
                 let mp = probe(p);
@@ -129,6 +178,9 @@ where
                 t_min = t;
                 tau = sample_exponential(rng.uniform(), 1.0);
             } else {
+                if let Some(ts) = surface_in_segment(&mut surface_before) {
+                    return t_maj * rel((ts - t_min).max(0.0));
+                }
                 // The segment used σ_maj·Δt of the depth (never below 0 from rounding).
                 let dt = span(t_min);
                 tau = (tau - sigma_0 * dt).max(0.0);
@@ -455,6 +507,116 @@ mod tests {
             })
             .collect();
         check("homogeneous", &m, &cases, true);
+    }
+
+    /// Every event of one walk: the callback's (p, σ_maj, T_maj), then the returned T_maj.
+    type Trace = Vec<[f32; 12]>;
+
+    /// The walk of [`sample_t_maj_to_surface`] with a surface at `d` (found by queries that
+    /// record their bounds) against [`sample_t_maj_with`] with `t_max` = `d`: the same
+    /// collisions, weights and result, bit for bit, and queries asked in non-decreasing order.
+    fn lazy_walk_matches(name: &str, medium: &Medium, ray: &Ray, d: f32) {
+        const N_WALKS: usize = 2000;
+        let record = |trace: &mut Trace, p: Vec3, sm: SampledSpectrum, tm: SampledSpectrum| {
+            trace.push([
+                p.x, p.y, p.z, sm[0], sm[1], sm[2], sm[3], tm[0], tm[1], tm[2], tm[3], 0.0,
+            ]);
+        };
+        // A walk stops at its second real-or-null decision half the time, to exercise Break.
+        let decide = |rng: &mut Pcg32| {
+            if rng.uniform() < 0.3 {
+                ControlFlow::Break(())
+            } else {
+                ControlFlow::Continue(())
+            }
+        };
+        let (mut rng_a, mut rng_b) = (Pcg32::new(SEED, 3), Pcg32::new(SEED, 3));
+        let (mut queries, mut reached) = (0, 0);
+        for _ in 0..N_WALKS {
+            let u = rng_a.uniform();
+            assert_eq!(u.to_bits(), rng_b.uniform().to_bits());
+            let (mut ta, mut tb) = (Trace::new(), Trace::new());
+            let mut asked: Vec<f32> = Vec::new();
+            let end_a = sample_t_maj_to_surface(
+                ray,
+                f32::INFINITY,
+                u,
+                &mut rng_a,
+                &wl(),
+                medium,
+                |t| {
+                    asked.push(t);
+                    (d < t).then_some(d)
+                },
+                |p| medium.sigma_t_point(p, &wl()),
+                |p, _, sm, tm, rng| {
+                    record(&mut ta, p, sm, tm);
+                    decide(rng)
+                },
+            );
+            let end_b = sample_t_maj_with(
+                ray,
+                d,
+                u,
+                &mut rng_b,
+                &wl(),
+                medium,
+                |p| medium.sigma_t_point(p, &wl()),
+                |p, _, sm, tm, rng| {
+                    record(&mut tb, p, sm, tm);
+                    decide(rng)
+                },
+            );
+            record(&mut ta, Vec3::ZERO, end_a, end_a);
+            record(&mut tb, Vec3::ZERO, end_b, end_b);
+            let bits = |t: &Trace| t.iter().flatten().map(|v| v.to_bits()).collect::<Vec<_>>();
+            assert_eq!(bits(&ta), bits(&tb), "{name}: walks differ");
+            assert!(
+                asked.windows(2).all(|w| w[0] <= w[1]),
+                "{name}: queries {asked:?}"
+            );
+            queries += asked.len();
+            reached += usize::from(asked.iter().any(|&t| d < t));
+        }
+        // Both outcomes occur: flights that end in the medium and flights that reach d.
+        assert!(
+            queries > 0 && reached > N_WALKS / 20 && reached < N_WALKS,
+            "{name}: {reached}"
+        );
+    }
+
+    #[test]
+    fn lazy_surface_walk_equals_the_walk_to_that_surface() {
+        let chromatic = Spectrum::PiecewiseLinear {
+            lambda: vec![360.0, 830.0],
+            value: vec![0.3, 1.8],
+        };
+        let homogeneous = Medium::Homogeneous(
+            HomogeneousMedium::from_sigma_t_albedo(chromatic.clone(), Spectrum::Constant(0.6), 1.0)
+                .unwrap(),
+        );
+        lazy_walk_matches(
+            "homogeneous",
+            &homogeneous,
+            &ray([0.0; 3], [0.0, 1.0, 0.0]),
+            1.3,
+        );
+        let density = VoxelGrid::from_fn("ramp", [32, 8, 8], |u| u.x).unwrap();
+        for (name, sigma_t) in [
+            ("grey grid", Spectrum::Constant(4.0)),
+            ("chromatic grid", chromatic),
+        ] {
+            let mut desc = GridMediumDesc::new(
+                GridSigmaT::Density {
+                    density: density.clone(),
+                    sigma_t,
+                },
+                GridAlbedo::Constant(Spectrum::Constant(0.5)),
+            );
+            desc.outside = OutsideBounds::Vacuum;
+            let m = Medium::Grid(GridMedium::new(desc).unwrap());
+            lazy_walk_matches(name, &m, &ray([0.05, 0.2, 0.3], [1.0, 0.3, 0.2]), 0.6);
+        }
     }
 
     #[test]

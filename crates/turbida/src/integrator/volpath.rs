@@ -16,6 +16,7 @@
 
 use std::ops::ControlFlow;
 
+use crate::accel::{Aggregate, ClosestHit};
 use crate::bsdf::{BsdfFlags, TransportMode};
 use crate::light::LightSampleContext;
 use crate::math::{Frame, Ray, Vec3, offset_ray_origin};
@@ -23,7 +24,7 @@ use crate::sampler::Sampler;
 use crate::sampling::Pcg32;
 use crate::scene::{Scene, ShapeInfo};
 use crate::spectrum::{SampledSpectrum, SampledWavelengths};
-use crate::tracking::{sample_t_maj, sample_t_maj_with};
+use crate::tracking::{sample_t_maj_to_surface, sample_t_maj_with};
 
 /// The medium on the far side of a surface crossed along `d` (geometric normal `ng`).
 #[must_use]
@@ -71,22 +72,24 @@ pub fn volpath_li(
     let n_lights = scene.lights.len();
 
     loop {
-        // The surface itself is built only if the flight reaches it.
-        let hit = scene.aggregate.intersect_t(&ray, t_max);
+        // The next surface, found only as far as the flight needs it; its SurfaceHit is built
+        // only if the flight reaches it.
+        let mut surface = LazySurface::new(&scene.aggregate, ray, t_max);
         // ---- Transport through the current medium up to the next surface --------------------
         if let Some(mi) = medium {
             let inst = &scene.media[mi as usize];
             let mut scattered: Option<Ray> = None;
             let mut terminated = false;
-            let seg_t_max = hit.as_ref().map_or(t_max, crate::accel::ClosestHit::t);
             let u0 = sampler.get_1d();
-            let t_maj = sample_t_maj(
+            let t_maj = sample_t_maj_to_surface(
                 &ray,
-                seg_t_max,
+                t_max,
                 u0,
                 &mut rng,
                 wl,
                 &inst.medium,
+                |t| surface.before(t),
+                |p| inst.medium.sample_point(p, wl),
                 |p, mp, sigma_maj, t_maj, rng| {
                     // Emission at every tentative collision (pbrt-v4): the source term j
                     // (σa·Le, or Le for EmissionModel::Source) weighted by 1/σ_maj.
@@ -201,6 +204,7 @@ pub fn volpath_li(
                 return l;
             }
         }
+        let hit = surface.finish();
 
         // ---- Escape: infinite lights ---------------------------------------------------------
         let Some(closest) = hit else {
@@ -453,6 +457,59 @@ fn sample_ld_surface(
         scatter_pdf,
         ls.is_delta,
     )
+}
+
+/// How far ahead of a tentative collision the scene is queried: one query covers the next
+/// few collisions of a null-collision chain instead of one query each.
+const SURFACE_LOOKAHEAD: f32 = 2.0;
+
+/// The first surface along a flight's ray, queried lazily: up to a tentative collision
+/// (times [`SURFACE_LOOKAHEAD`]) while the flight is in a medium, in full only once it has
+/// left the medium (see [`sample_t_maj_to_surface`]). The queries give the same closest hit
+/// as one query up to `t_max`: a hit before a query's bound is the closest overall.
+struct LazySurface<'a> {
+    aggregate: &'a Aggregate,
+    ray: Ray,
+    t_max: f32,
+    /// No surface before this distance.
+    clear: f32,
+    /// The closest hit, once a query found it.
+    hit: Option<ClosestHit>,
+}
+
+impl<'a> LazySurface<'a> {
+    fn new(aggregate: &'a Aggregate, ray: Ray, t_max: f32) -> Self {
+        Self {
+            aggregate,
+            ray,
+            t_max,
+            clear: 0.0,
+            hit: None,
+        }
+    }
+
+    /// The distance of the closest surface if it lies before `t`.
+    fn before(&mut self, t: f32) -> Option<f32> {
+        if let Some(h) = &self.hit {
+            return (h.t() < t).then_some(h.t());
+        }
+        if t <= self.clear || self.clear >= self.t_max {
+            return None;
+        }
+        let bound = (t * SURFACE_LOOKAHEAD).min(self.t_max);
+        self.hit = self.aggregate.intersect_t(&self.ray, bound);
+        self.clear = bound;
+        self.hit.as_ref().map(ClosestHit::t).filter(|&ts| ts < t)
+    }
+
+    /// The closest hit up to `t_max`.
+    fn finish(self) -> Option<ClosestHit> {
+        if self.hit.is_some() || self.clear >= self.t_max {
+            self.hit
+        } else {
+            self.aggregate.intersect_t(&self.ray, self.t_max)
+        }
+    }
 }
 
 /// Trace the shadow ray from `o` to `p_light` through null boundaries and media (ratio
