@@ -153,7 +153,7 @@ impl RayBoxes {
             }
         };
         let inv_d = [inv(ray.d.x), inv(ray.d.y), inv(ray.d.z)];
-        let near = |a: usize| if inv_d[a] < 0.0 { 3 + a } else { a };
+        let near = |a: usize| a + 3 * usize::from(inv_d[a] < 0.0);
         Self {
             o: [
                 Vec4::splat(ray.o.x),
@@ -163,7 +163,7 @@ impl RayBoxes {
             inv_d: inv_d.map(Vec4::splat),
             near: [near(0), near(1), near(2)],
             // The other plane of the same axis: a ↔ 3 + a.
-            far: [near(0), near(1), near(2)].map(|i| if i < 3 { i + 3 } else { i - 3 }),
+            far: [3 - near(0), 5 - near(1), 7 - near(2)],
         }
     }
 
@@ -323,7 +323,9 @@ impl Aggregate {
         mut t_max: f32,
         mut visit: impl FnMut(usize, u8, f32) -> (f32, bool),
     ) {
-        if self.nodes.is_empty() || self.bounds.intersect(ray.o, ray.d.recip(), t_max).is_none() {
+        // No separate test of the scene's box: the root node's lanes test it (a scalar slab
+        // test with three divisions per ray was 1 % of a render).
+        if self.nodes.is_empty() {
             return;
         }
         // Entry distances are compared with the same rounding allowance as the box test.
@@ -403,7 +405,9 @@ impl Aggregate {
         let packs = first..first + usize::from(count & !MIXED);
         let mut best = None;
         if count & MIXED != 0 {
-            for i in packs.start * LANES..packs.end * LANES {
+            // Unused lanes only pad the leaf's last pack.
+            let slots = packs.start * LANES..packs.end * LANES;
+            for i in slots.take_while(|&i| self.refs[i].prim != UNUSED) {
                 if let Some(h) = self.intersect_slot_t(i, ray, t_max) {
                     best = Some((i, h));
                     t_max = h.t;
@@ -426,6 +430,7 @@ impl Aggregate {
         let packs = first..first + usize::from(count & !MIXED);
         if count & MIXED != 0 {
             (packs.start * LANES..packs.end * LANES)
+                .take_while(|&i| self.refs[i].prim != UNUSED)
                 .any(|i| self.intersect_slot_t(i, ray, t_max).is_some())
         } else {
             packs
