@@ -33,6 +33,9 @@ pub struct HomogeneousMedium {
     le: Option<Spectrum>,
     /// Extra null density added to the majorant (1/scene-unit).
     sigma_n: f32,
+    /// (σa, σs) when both are the same at every wavelength (the common grey fog): read at
+    /// every collision, they are then not sampled from their spectra (the same bits).
+    grey: Option<(f32, f32)>,
 }
 
 impl HomogeneousMedium {
@@ -51,7 +54,9 @@ impl HomogeneousMedium {
             scale,
             le: None,
             sigma_n: 0.0,
-        })
+            grey: None,
+        }
+        .with_grey())
     }
     /// From extinction and albedo times `scale` (Mitsuba: σt = `scale·sigma_t`, σs = albedo·σt).
     pub fn from_sigma_t_albedo(
@@ -75,7 +80,9 @@ impl HomogeneousMedium {
             scale,
             le: None,
             sigma_n: 0.0,
-        })
+            grey: None,
+        }
+        .with_grey())
     }
     /// The same medium emitting radiance `le` everywhere (source term σa·Le).
     pub fn with_emission(mut self, le: Spectrum) -> Result<Self, String> {
@@ -96,7 +103,27 @@ impl HomogeneousMedium {
         self.le.as_ref().is_some_and(|le| le.max_value() > 0.0)
     }
     /// (σa, σs) at the path's wavelengths.
+    /// Fills in [`Self::grey`] if the coefficients do not depend on λ.
+    fn with_grey(mut self) -> Self {
+        let grey = match &self.coefficients {
+            Coefficients::AbsorptionScattering { sigma_a, sigma_s } => {
+                sigma_a.is_grey() && sigma_s.is_grey()
+            }
+            Coefficients::ExtinctionAlbedo { sigma_t, albedo } => {
+                sigma_t.is_grey() && albedo.is_grey()
+            }
+        };
+        self.grey = None;
+        if grey {
+            let (a, s) = self.coefficients(&SampledWavelengths::fixed([550.0; 4]));
+            self.grey = Some((a[0], s[0]));
+        }
+        self
+    }
     fn coefficients(&self, wl: &SampledWavelengths) -> (SampledSpectrum, SampledSpectrum) {
+        if let Some((a, s)) = self.grey {
+            return (SampledSpectrum::splat(a), SampledSpectrum::splat(s));
+        }
         match &self.coefficients {
             Coefficients::AbsorptionScattering { sigma_a, sigma_s } => (
                 self.scale * sigma_a.sample(wl),
@@ -142,5 +169,60 @@ impl HomogeneousMedium {
             sigma_maj,
         }))
         .with_null_density(SampledSpectrum::splat(self.sigma_n * len))
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::sampling::Pcg32;
+    use crate::spectrum::RgbKind;
+
+    /// The precomputed grey coefficients are the bits the spectra give at every wavelength,
+    /// and coloured media are not taken for grey.
+    #[test]
+    fn grey_coefficients_equal_the_sampled_spectra() {
+        const N_WAVELENGTH_SETS: usize = 200;
+        let grey_rgb = |v: f32, kind| Spectrum::from_rgb([v; 3], kind);
+        let media = [
+            HomogeneousMedium::from_sigma_t_albedo(
+                grey_rgb(1.0, RgbKind::Unbounded),
+                grey_rgb(0.9, RgbKind::Albedo),
+                2.0,
+            ),
+            HomogeneousMedium::from_sigma_t_albedo(
+                Spectrum::Constant(3.0),
+                grey_rgb(0.37, RgbKind::Albedo),
+                1.5,
+            ),
+            HomogeneousMedium::from_sigma_a_s(
+                Spectrum::Constant(0.2),
+                grey_rgb(4.5, RgbKind::Unbounded),
+                1.0,
+            ),
+            HomogeneousMedium::from_sigma_t_albedo(
+                Spectrum::Constant(1.0),
+                Spectrum::from_rgb([0.99, 0.5, 0.5], RgbKind::Albedo),
+                3.0,
+            ),
+        ];
+        let mut rng = Pcg32::new(23, 0);
+        for (k, m) in media.into_iter().enumerate() {
+            let m = m.unwrap();
+            assert_eq!(m.grey.is_some(), k < 3, "medium {k}");
+            let slow = HomogeneousMedium {
+                grey: None,
+                ..m.clone()
+            };
+            for _ in 0..N_WAVELENGTH_SETS {
+                let wl = SampledWavelengths::sample_visible(rng.uniform());
+                let (a, b) = (m.coefficients(&wl), slow.coefficients(&wl));
+                for i in 0..4 {
+                    assert_eq!(a.0[i].to_bits(), b.0[i].to_bits(), "medium {k}");
+                    assert_eq!(a.1[i].to_bits(), b.1[i].to_bits(), "medium {k}");
+                }
+            }
+        }
+        assert!(!Spectrum::from_rgb([0.5; 3], RgbKind::Illuminant).is_grey());
     }
 }

@@ -248,6 +248,21 @@ impl Spectrum {
         SampledSpectrum(v)
     }
 
+    /// Whether the spectrum has the same value (the same bits) at every wavelength: a
+    /// constant, or an RGB grey that is not an illuminant (its sigmoid is constant).
+    #[must_use]
+    pub fn is_grey(&self) -> bool {
+        match self {
+            Self::Constant(_) => true,
+            Self::Rgb {
+                coeffs: [c0, c1, _],
+                illuminant,
+                ..
+            } => !*illuminant && *c0 == 0.0 && *c1 == 0.0,
+            _ => false,
+        }
+    }
+
     /// An upper bound of the spectrum over [360, 830] nm (used for majorants).
     #[must_use]
     pub fn max_value(&self) -> f32 {
