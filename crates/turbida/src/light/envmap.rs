@@ -30,6 +30,15 @@ pub fn equirect_direction(uv: Vec2) -> Vec3 {
     Vec3::new(sin_t * sin_p, cos_t, -sin_t * cos_p)
 }
 
+/// A texel's illuminant spectrum `scale·sigmoid(coeffs)·D65` (Jakob–Hanika, as
+/// [`Spectrum::from_rgb`] with [`RgbKind::Illuminant`] makes it), in 16 bytes: a 256 × 128 map
+/// then fits in the L2 cache, where `Spectrum` values (56 bytes) did not.
+#[derive(Clone, Copy, Debug)]
+struct Texel {
+    coeffs: [f32; 3],
+    scale: f32,
+}
+
 /// Environment map light.
 #[derive(Clone, Debug)]
 pub struct EnvMap {
@@ -38,7 +47,7 @@ pub struct EnvMap {
     /// Rows.
     height: usize,
     /// Texel spectra, row-major from +Y.
-    texels: Vec<Spectrum>,
+    texels: Vec<Texel>,
     /// Radiance multiplier (Mitsuba `scale`).
     scale: f32,
     /// Map-to-render rotation.
@@ -124,7 +133,10 @@ impl EnvMap {
         let distribution = PiecewiseConstant2D::new(&func, width, nv)?;
         let texels = rgb
             .into_iter()
-            .map(|c| Spectrum::from_rgb(c, RgbKind::Illuminant))
+            .map(|c| match Spectrum::from_rgb(c, RgbKind::Illuminant) {
+                Spectrum::Rgb { scale, coeffs, .. } => Texel { coeffs, scale },
+                other => unreachable!("an illuminant RGB is a sigmoid spectrum, got {other:?}"),
+            })
             .collect();
         Ok(Self {
             width,
@@ -178,36 +190,20 @@ impl EnvMap {
     /// lookups were 16 % of `homo_null_envmap`).
     fn eval_uv(&self, uv: Vec2, wl: &SampledWavelengths) -> SampledSpectrum {
         let mut unit = SampledSpectrum::ZERO;
-        // Illuminant texels' sigmoids, without their D65 factor.
+        // The texels' sigmoids, without their D65 factor.
         let mut unit_d65 = SampledSpectrum::ZERO;
         let mut s = 0.0;
         for (i, w) in self.lookup_weights(uv) {
             if w > 0.0 {
-                match &self.texels[i] {
-                    Spectrum::Rgb {
-                        scale,
-                        coeffs,
-                        illuminant,
-                    } => {
-                        s += w * scale;
-                        let v = Spectrum::Rgb {
-                            scale: 1.0,
-                            coeffs: *coeffs,
-                            illuminant: false,
-                        }
-                        .sample(wl)
-                            * w;
-                        if *illuminant {
-                            unit_d65 += v;
-                        } else {
-                            unit += v;
-                        }
-                    }
-                    other => {
-                        s += w;
-                        unit += other.sample(wl) * w;
-                    }
+                let t = self.texels[i];
+                s += w * t.scale;
+                unit_d65 += Spectrum::Rgb {
+                    scale: 1.0,
+                    coeffs: t.coeffs,
+                    illuminant: false,
                 }
+                .sample(wl)
+                    * w;
             }
         }
         if !unit_d65.is_zero() {
