@@ -485,17 +485,42 @@ mod tests {
         Ray::new(Vec3::from(o), Vec3::from(d).normalize())
     }
 
+    /// σt rising linearly from 0.3 at 360 nm to 1.8 at 830 nm (a chromatic majorant).
+    fn chromatic_sigma_t() -> Spectrum {
+        Spectrum::PiecewiseLinear {
+            lambda: vec![360.0, 830.0],
+            value: vec![0.3, 1.8],
+        }
+    }
+
+    /// A homogeneous medium of σt [`chromatic_sigma_t`] and albedo 0.6.
+    fn chromatic_homogeneous() -> Medium {
+        Medium::Homogeneous(
+            HomogeneousMedium::from_sigma_t_albedo(
+                chromatic_sigma_t(),
+                Spectrum::Constant(0.6),
+                1.0,
+            )
+            .unwrap(),
+        )
+    }
+
+    /// A 32 × 8 × 8 grid of density u.x (at voxel centres) times `sigma_t`, vacuum outside.
+    fn ramp_grid(sigma_t: Spectrum) -> Medium {
+        let density = VoxelGrid::from_fn("ramp", [32, 8, 8], |u| u.x).unwrap();
+        let mut desc = GridMediumDesc::new(
+            GridSigmaT::Density { density, sigma_t },
+            GridAlbedo::Constant(Spectrum::Constant(0.5)),
+        );
+        desc.outside = OutsideBounds::Vacuum;
+        Medium::Grid(GridMedium::new(desc).unwrap())
+    }
+
     #[test]
     fn homogeneous_chromatic_beer_lambert() {
         // σt varies with λ, so the hero-wavelength weights of the other three are exercised.
-        let sigma_t = Spectrum::PiecewiseLinear {
-            lambda: vec![360.0, 830.0],
-            value: vec![0.3, 1.8],
-        };
-        let m = Medium::Homogeneous(
-            HomogeneousMedium::from_sigma_t_albedo(sigma_t.clone(), Spectrum::Constant(0.6), 1.0)
-                .unwrap(),
-        );
+        let sigma_t = chromatic_sigma_t();
+        let m = chromatic_homogeneous();
         let cases: Vec<_> = [0.3_f32, 1.0, 2.5]
             .iter()
             .map(|&l| {
@@ -587,35 +612,14 @@ mod tests {
 
     #[test]
     fn lazy_surface_walk_equals_the_walk_to_that_surface() {
-        let chromatic = Spectrum::PiecewiseLinear {
-            lambda: vec![360.0, 830.0],
-            value: vec![0.3, 1.8],
-        };
-        let homogeneous = Medium::Homogeneous(
-            HomogeneousMedium::from_sigma_t_albedo(chromatic.clone(), Spectrum::Constant(0.6), 1.0)
-                .unwrap(),
-        );
-        lazy_walk_matches(
-            "homogeneous",
-            &homogeneous,
-            &ray([0.0; 3], [0.0, 1.0, 0.0]),
-            1.3,
-        );
-        let density = VoxelGrid::from_fn("ramp", [32, 8, 8], |u| u.x).unwrap();
+        let up = ray([0.0; 3], [0.0, 1.0, 0.0]);
+        lazy_walk_matches("homogeneous", &chromatic_homogeneous(), &up, 1.3);
         for (name, sigma_t) in [
             ("grey grid", Spectrum::Constant(4.0)),
-            ("chromatic grid", chromatic),
+            ("chromatic grid", chromatic_sigma_t()),
         ] {
-            let mut desc = GridMediumDesc::new(
-                GridSigmaT::Density {
-                    density: density.clone(),
-                    sigma_t,
-                },
-                GridAlbedo::Constant(Spectrum::Constant(0.5)),
-            );
-            desc.outside = OutsideBounds::Vacuum;
-            let m = Medium::Grid(GridMedium::new(desc).unwrap());
-            lazy_walk_matches(name, &m, &ray([0.05, 0.2, 0.3], [1.0, 0.3, 0.2]), 0.6);
+            let r = ray([0.05, 0.2, 0.3], [1.0, 0.3, 0.2]);
+            lazy_walk_matches(name, &ramp_grid(sigma_t), &r, 0.6);
         }
     }
 
@@ -624,17 +628,7 @@ mod tests {
         // density = u.x at voxel centres; trilinear reproduces it exactly on
         // [½/res, 1 − ½/res], where every test ray stays.
         const SIGMA: f32 = 4.0;
-        let res = [32, 8, 8];
-        let density = VoxelGrid::from_fn("ramp", res, |u| u.x).unwrap();
-        let mut desc = GridMediumDesc::new(
-            GridSigmaT::Density {
-                density,
-                sigma_t: Spectrum::Constant(SIGMA),
-            },
-            GridAlbedo::Constant(Spectrum::Constant(0.5)),
-        );
-        desc.outside = OutsideBounds::Vacuum;
-        let m = Medium::Grid(GridMedium::new(desc).unwrap());
+        let m = ramp_grid(Spectrum::Constant(SIGMA));
         let cases: Vec<_> = [
             ([0.05, 0.2, 0.3], [1.0, 0.3, 0.2], 0.8),
             ([0.9, 0.5, 0.5], [-1.0, 0.1, -0.2], 0.7),
