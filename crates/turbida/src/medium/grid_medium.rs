@@ -162,6 +162,11 @@ pub struct GridMedium {
     desc: GridMediumDesc,
     medium_from_render: Transform,
     majorant: MajorantGrid,
+    /// σt per unit density and the constant albedo, where they are the same at every
+    /// wavelength ([`Spectrum::is_grey`]): read at every tentative collision, they are then
+    /// not sampled from their spectra (the same bits).
+    grey_sigma_t_unit: Option<f32>,
+    grey_albedo: Option<f32>,
 }
 
 impl GridMedium {
@@ -213,10 +218,23 @@ impl GridMedium {
             )?,
         };
         let medium_from_render = desc.render_from_medium.inverse();
+        let any_wl = SampledWavelengths::fixed([550.0; 4]);
+        let grey_sigma_t_unit = match &desc.sigma_t {
+            GridSigmaT::Density { sigma_t, .. } if sigma_t.is_grey() => {
+                Some(desc.scale * sigma_t.sample(&any_wl)[0])
+            }
+            _ => None,
+        };
+        let grey_albedo = match &desc.albedo {
+            GridAlbedo::Constant(a) if a.is_grey() => Some(a.sample(&any_wl)[0]),
+            _ => None,
+        };
         Ok(Self {
             desc,
             medium_from_render,
             majorant,
+            grey_sigma_t_unit,
+            grey_albedo,
         })
     }
     /// The description it was built from.
@@ -250,6 +268,9 @@ impl GridMedium {
     }
     /// σt per unit density, or 1 for an RGB σt grid (whose values already carry the colour).
     fn sigma_t_unit(&self, wl: &SampledWavelengths) -> SampledSpectrum {
+        if let Some(s) = self.grey_sigma_t_unit {
+            return SampledSpectrum::splat(s);
+        }
         match &self.desc.sigma_t {
             GridSigmaT::Density { sigma_t, .. } => self.desc.scale * sigma_t.sample(wl),
             GridSigmaT::Rgb(_) => SampledSpectrum::splat(self.desc.scale),
@@ -286,10 +307,11 @@ impl GridMedium {
         let u = self.to_unit(p);
         let f = self.desc.filter;
         let sigma_t = self.sigma_t_at(u, wl);
-        let albedo = match &self.desc.albedo {
-            GridAlbedo::Constant(a) => a.sample(wl),
-            GridAlbedo::Scalar(g) => SampledSpectrum::splat(g.lookup(u, f)),
-            GridAlbedo::Rgb(g) => g.lookup(u, wl, f),
+        let albedo = match (&self.desc.albedo, self.grey_albedo) {
+            (_, Some(a)) => SampledSpectrum::splat(a),
+            (GridAlbedo::Constant(a), None) => a.sample(wl),
+            (GridAlbedo::Scalar(g), None) => SampledSpectrum::splat(g.lookup(u, f)),
+            (GridAlbedo::Rgb(g), None) => g.lookup(u, wl, f),
         };
         let sigma_s = albedo * sigma_t;
         // Not clamped: where an RGB albedo grid's spectrum exceeds 1 (Mitsuba's unbounded
@@ -348,5 +370,57 @@ impl GridMedium {
         let exact = self.sigma_t_at(u_star, wl) * ray.d.length() * (1.0 + 1e-5);
         let tail = [seg(t_far, t_const, global), seg(t_const, t_max, exact)];
         MajorantIter::dda(dda.with_outside(head, tail)).with_null_density(sigma_n)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::sampling::Pcg32;
+
+    /// The precomputed grey σt unit and albedo give the bits the spectra give, at random
+    /// points and wavelengths; coloured spectra are not taken for grey.
+    #[test]
+    fn grey_coefficients_equal_the_sampled_spectra() {
+        const N_POINTS: usize = 2000;
+        let density = VoxelGrid::from_fn("blob", [8, 8, 8], |u| (u - 0.5).length()).unwrap();
+        let grey = |v: f32, kind| Spectrum::from_rgb([v; 3], kind);
+        let cases = [
+            (Spectrum::Constant(1.0), grey(0.99, RgbKind::Albedo), true),
+            (grey(2.5, RgbKind::Unbounded), Spectrum::Constant(0.7), true),
+            (
+                Spectrum::from_rgb([1.0, 2.0, 3.0], RgbKind::Unbounded),
+                Spectrum::from_rgb([0.9, 0.5, 0.2], RgbKind::Albedo),
+                false,
+            ),
+        ];
+        let mut rng = Pcg32::new(31, 0);
+        for (k, (sigma_t, albedo, is_grey)) in cases.into_iter().enumerate() {
+            let mut desc = GridMediumDesc::new(
+                GridSigmaT::Density {
+                    density: density.clone(),
+                    sigma_t,
+                },
+                GridAlbedo::Constant(albedo),
+            );
+            desc.scale = 3.0;
+            let m = GridMedium::new(desc).unwrap();
+            assert_eq!(m.grey_sigma_t_unit.is_some(), is_grey, "case {k}");
+            assert_eq!(m.grey_albedo.is_some(), is_grey, "case {k}");
+            let slow = GridMedium {
+                grey_sigma_t_unit: None,
+                grey_albedo: None,
+                ..m.clone()
+            };
+            for _ in 0..N_POINTS {
+                let p = Vec3::new(rng.uniform(), rng.uniform(), rng.uniform());
+                let wl = SampledWavelengths::sample_visible(rng.uniform());
+                let (a, b) = (m.sample_point(p, &wl), slow.sample_point(p, &wl));
+                for i in 0..4 {
+                    assert_eq!(a.sigma_a[i].to_bits(), b.sigma_a[i].to_bits(), "case {k}");
+                    assert_eq!(a.sigma_s[i].to_bits(), b.sigma_s[i].to_bits(), "case {k}");
+                }
+            }
+        }
     }
 }
