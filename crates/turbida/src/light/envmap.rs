@@ -185,19 +185,18 @@ impl EnvMap {
     /// on its `gridvolume`; on edges between bright and dark texels this differs visibly from
     /// blending the spectra themselves).
     ///
-    /// The D65 factor of illuminant texels is the same for all four, so it multiplies their
-    /// blend once rather than each texel (4 table lookups instead of 16; the environment
-    /// lookups were 16 % of `homo_null_envmap`).
+    /// Every texel carries the same D65 factor, so it multiplies the blend once rather than
+    /// each texel (4 table lookups instead of 16; the environment lookups were 16 % of
+    /// `homo_null_envmap`).
     fn eval_uv(&self, uv: Vec2, wl: &SampledWavelengths) -> SampledSpectrum {
-        let mut unit = SampledSpectrum::ZERO;
         // The texels' sigmoids, without their D65 factor.
-        let mut unit_d65 = SampledSpectrum::ZERO;
+        let mut unit = SampledSpectrum::ZERO;
         let mut s = 0.0;
         for (i, w) in self.lookup_weights(uv) {
             if w > 0.0 {
                 let t = self.texels[i];
                 s += w * t.scale;
-                unit_d65 += Spectrum::Rgb {
+                unit += Spectrum::Rgb {
                     scale: 1.0,
                     coeffs: t.coeffs,
                     illuminant: false,
@@ -206,10 +205,10 @@ impl EnvMap {
                     * w;
             }
         }
-        if !unit_d65.is_zero() {
-            unit += unit_d65 * SampledSpectrum(wl.lambda.map(d65_normalised));
+        if unit.is_zero() {
+            return SampledSpectrum::ZERO;
         }
-        unit * s * self.scale
+        unit * SampledSpectrum(wl.lambda.map(d65_normalised)) * s * self.scale
     }
 
     /// Local map direction of the render-space direction `w`.
