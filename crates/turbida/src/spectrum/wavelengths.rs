@@ -23,8 +23,11 @@ pub fn visible_wavelengths_pdf(lambda: f32) -> f32 {
         return 0.0;
     }
     let c = (0.0072 * (lambda - 538.0)).cosh();
-    0.003_939_804_2 / (c * c)
+    VISIBLE_PDF_PEAK / (c * c)
 }
+
+/// The maximum of [`visible_wavelengths_pdf`], at 538 nm (1/nm).
+const VISIBLE_PDF_PEAK: f32 = 0.003_939_804_2;
 
 /// Inverse CDF of [`visible_wavelengths_pdf`] (pbrt-v4 `SampleVisibleWavelengths`).
 #[must_use]
@@ -43,8 +46,18 @@ impl SampledWavelengths {
             if up >= 1.0 {
                 up -= 1.0;
             }
-            lambda[i] = sample_visible_wavelengths(up).clamp(LAMBDA_MIN, LAMBDA_MAX);
-            pdf[i] = visible_wavelengths_pdf(lambda[i]);
+            // λ = 538 − 138.888889·atanh(z), and 0.0072·138.888889 = 1, so the pdf's
+            // 1/cosh²(0.0072(λ − 538)) is 1/cosh²(atanh z) = 1 − z²: no cosh per wavelength
+            // (four cosh were 2 % of a cloud render). A clamped end keeps the pdf there.
+            let z = 0.856_910_62 - 1.827_501_97 * up;
+            let l = 538.0 - 138.888_889 * z.atanh();
+            if (LAMBDA_MIN..=LAMBDA_MAX).contains(&l) {
+                lambda[i] = l;
+                pdf[i] = VISIBLE_PDF_PEAK * (1.0 - z * z);
+            } else {
+                lambda[i] = l.clamp(LAMBDA_MIN, LAMBDA_MAX);
+                pdf[i] = visible_wavelengths_pdf(lambda[i]);
+            }
         }
         Self { lambda, pdf }
     }
@@ -105,6 +118,28 @@ mod tests {
                 .map(|i| visible_wavelengths_pdf(LAMBDA_MIN + (i as f32 + 0.5) * h) * h)
                 .sum();
             assert!((cdf - u).abs() < 2e-3, "u={u} cdf={cdf}");
+        }
+    }
+
+    /// The pdf `sample_visible` computes from its inverse-CDF argument equals
+    /// [`visible_wavelengths_pdf`] at the wavelength it returns.
+    #[test]
+    fn sampled_pdf_equals_the_pdf_of_the_wavelength() {
+        /// Points of u in [0, 1).
+        const N_U: usize = 10_000;
+        /// Relative tolerance (f32 rounding of atanh and cosh).
+        const REL_TOL: f32 = 2e-5;
+        for k in 0..N_U {
+            let wl = SampledWavelengths::sample_visible(k as f32 / N_U as f32);
+            for i in 0..N_SPECTRUM_SAMPLES {
+                let want = visible_wavelengths_pdf(wl.lambda[i]);
+                assert!(
+                    (wl.pdf[i] - want).abs() <= REL_TOL * want,
+                    "λ {} pdf {} vs {want}",
+                    wl.lambda[i],
+                    wl.pdf[i]
+                );
+            }
         }
     }
 
