@@ -36,6 +36,28 @@ impl Ray {
     }
 }
 
+/// ⌊x⌋ without a call: the x86-64 baseline has no rounding instruction (SSE4.1), so
+/// `f32::floor` is a call into `floorf`, which was 1–2 % of a cloud render (three per
+/// trilinear density lookup). Truncation through i32 is exact below 2²³, where every larger
+/// float is already an integer; NaN and ±∞ come back unchanged. The one difference from
+/// `f32::floor`: −0 gives +0.
+#[must_use]
+#[inline]
+pub fn floor(x: f32) -> f32 {
+    if !(x.abs() < 8_388_608.0) {
+        return x;
+    }
+    let t = x as i32 as f32;
+    if t > x { t - 1.0 } else { t }
+}
+
+/// [`floor`] per component.
+#[must_use]
+#[inline]
+pub fn floor3(v: Vec3) -> Vec3 {
+    Vec3::new(floor(v.x), floor(v.y), floor(v.z))
+}
+
 /// Offset a ray origin off a surface along the geometric normal, on the side of `w`,
 /// so that the new ray does not re-hit the surface it leaves (pbrt-v4 `OffsetRayOrigin`,
 /// simplified to a relative epsilon).
@@ -410,5 +432,54 @@ mod tests {
         let sin_t = (1.0 - wt.z * wt.z).sqrt();
         assert!((0.6 - 1.5 * sin_t).abs() < 1e-5);
         assert!(wt.z < 0.0);
+    }
+}
+
+#[cfg(test)]
+mod floor_tests {
+    use super::floor;
+
+    /// `floor` equals `f32::floor` (up to the sign of zero) on every kind of input.
+    #[test]
+    fn floor_equals_std_floor() {
+        /// Random finite floats tried, over every exponent.
+        const N_RANDOM: usize = 200_000;
+        let check = |x: f32| {
+            let (a, b) = (floor(x), x.floor());
+            assert!(
+                a == b || (a.is_nan() && b.is_nan()),
+                "floor({x:e}) = {a:e}, want {b:e}"
+            );
+        };
+        for x in [
+            0.0,
+            -0.0,
+            0.5,
+            -0.5,
+            1.0,
+            -1.0,
+            1.5,
+            -1.5,
+            2.0e-45,
+            -2.0e-45,
+            8_388_607.5,
+            -8_388_607.5,
+            8_388_608.0,
+            -8_388_609.0,
+            3.0e9,
+            -3.0e9,
+            f32::MAX,
+            f32::MIN,
+            f32::INFINITY,
+            f32::NEG_INFINITY,
+            f32::NAN,
+        ] {
+            check(x);
+        }
+        let mut rng = crate::sampling::Pcg32::new(11, 0);
+        for _ in 0..N_RANDOM {
+            let bits = (rng.uniform() * 4_294_967_296.0) as u32;
+            check(f32::from_bits(bits));
+        }
     }
 }

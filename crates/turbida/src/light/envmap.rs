@@ -8,7 +8,7 @@
 //! and last rows sit *on* the poles (row j at v = j/(H − 1)), clamped.
 
 use super::{LightLiSample, LightSampleContext, check_transform};
-use crate::math::{INV_PI, Mat3, PI, Transform, Vec2, Vec3};
+use crate::math::{INV_PI, Mat3, PI, Transform, Vec2, Vec3, floor};
 use crate::sampling::PiecewiseConstant2D;
 use crate::spectrum::{RgbKind, SampledSpectrum, SampledWavelengths, Spectrum, d65_normalised};
 
@@ -16,7 +16,7 @@ use crate::spectrum::{RgbKind, SampledSpectrum, SampledWavelengths, Spectrum, d6
 #[must_use]
 pub fn equirect_uv(d: Vec3) -> Vec2 {
     let u = d.x.atan2(-d.z) * (0.5 * INV_PI);
-    let u = u - u.floor();
+    let u = u - floor(u);
     // `u - floor(u)` can round to exactly 1 for tiny negative u.
     let u = if u >= 1.0 { 0.0 } else { u };
     Vec2::new(u, d.y.clamp(-1.0, 1.0).acos() * INV_PI)
@@ -159,7 +159,7 @@ impl EnvMap {
     /// The 4 texels (index, weight) that the bilinear lookup at `uv` blends (Mitsuba 3).
     fn lookup_weights(&self, uv: Vec2) -> [(usize, f32); 4] {
         let x = uv.x * self.width as f32 - 0.5;
-        let x0 = x.floor();
+        let x0 = floor(x);
         let fx = x - x0;
         let i0 = (x0 as i64).rem_euclid(self.width as i64) as usize;
         let i1 = (i0 + 1) % self.width;
@@ -167,7 +167,7 @@ impl EnvMap {
             (0, 0, 0.0)
         } else {
             let y = (uv.y * (self.height - 1) as f32).clamp(0.0, (self.height - 1) as f32);
-            let j0 = (y.floor() as usize).min(self.height - 2);
+            let j0 = (floor(y) as usize).min(self.height - 2);
             (j0, j0 + 1, y - j0 as f32)
         };
         let w = self.width;

@@ -6,7 +6,7 @@
 //! clamped (Mitsuba's default `wrap_mode = clamp`). Layout is x fastest:
 //! `data[(z·res_y + y)·res_x + x]`, as in Mitsuba's `.vol` files.
 
-use crate::math::Bounds3;
+use crate::math::{Bounds3, floor, floor3};
 use crate::spectrum::{RgbKind, SampledSpectrum, SampledWavelengths, Spectrum};
 use glam::Vec3;
 
@@ -30,9 +30,9 @@ fn stencil(res: [usize; 3], u: Vec3, filter: Filter) -> ([usize; 8], [f32; 8]) {
         Filter::Nearest => {
             let q = u * r;
             let (x, y, z) = (
-                clampi(q.x.floor() as i64, res[0]),
-                clampi(q.y.floor() as i64, res[1]),
-                clampi(q.z.floor() as i64, res[2]),
+                clampi(floor(q.x) as i64, res[0]),
+                clampi(floor(q.y) as i64, res[1]),
+                clampi(floor(q.z) as i64, res[2]),
             );
             let i = lin(x, y, z);
             ([i; 8], [1.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0])
@@ -40,7 +40,7 @@ fn stencil(res: [usize; 3], u: Vec3, filter: Filter) -> ([usize; 8], [f32; 8]) {
         Filter::Trilinear => {
             // Mitsuba 3: interpolate around u·res − ½ (values at voxel centres).
             let q = u * r - 0.5;
-            let q0 = q.floor();
+            let q0 = floor3(q);
             let f = q - q0;
             // NaN/∞ coordinates saturate in the cast and are clamped to the grid.
             let i0 = [q0.x as i64, q0.y as i64, q0.z as i64];

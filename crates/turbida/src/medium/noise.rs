@@ -16,7 +16,7 @@
 //! capped by the global bound offset + Σ Aᵢ·max(basis). max(0, ·) is monotone, so the bound
 //! carries over to the density.
 
-use crate::math::Bounds3;
+use crate::math::{Bounds3, floor3};
 use crate::sampling::Pcg32;
 use glam::Vec3;
 
@@ -182,7 +182,7 @@ impl FbmNoise {
     }
     /// Perlin improved noise (Perlin 2002, "Improving Noise").
     fn perlin(&self, q: Vec3) -> f32 {
-        let c = q.floor();
+        let c = floor3(q);
         let d = q - c;
         let (xi, yi, zi) = (
             (c.x as i64 & 255) as usize,
@@ -232,7 +232,7 @@ impl FbmNoise {
     /// Worley 1 − F1 with one feature point per cell, clamped at 0. The 27-cell search is
     /// exact for the clamped value: a feature outside it is at distance ≥ 1.
     fn worley(&self, q: Vec3) -> f32 {
-        let c = q.floor();
+        let c = floor3(q);
         let mut f1 = f32::INFINITY;
         for dz in -1..=1 {
             for dy in -1..=1 {
