@@ -10,7 +10,7 @@
 use super::{LightLiSample, LightSampleContext, check_transform};
 use crate::math::{INV_PI, Mat3, PI, Transform, Vec2, Vec3, floor};
 use crate::sampling::PiecewiseConstant2D;
-use crate::spectrum::{RgbKind, SampledSpectrum, SampledWavelengths, Spectrum, d65_normalised};
+use crate::spectrum::{RgbKind, SampledSpectrum, SampledWavelengths, Spectrum};
 
 /// Mitsuba's lat-long coordinates of a unit direction (see the module docs).
 #[must_use]
@@ -208,7 +208,7 @@ impl EnvMap {
         if unit.is_zero() {
             return SampledSpectrum::ZERO;
         }
-        unit * SampledSpectrum(wl.lambda.map(d65_normalised)) * s * self.scale
+        unit * wl.d65() * s * self.scale
     }
 
     /// Local map direction of the render-space direction `w`.

@@ -235,8 +235,8 @@ impl Spectrum {
                 for (v, &l) in v.iter_mut().zip(&wl.lambda) {
                     *v = scale * sigmoid_polynomial(*coeffs, l);
                 }
-                for (v, &l) in v.iter_mut().zip(&wl.lambda) {
-                    *v *= d65_normalised(l);
+                for (v, d) in v.iter_mut().zip(wl.d65().0) {
+                    *v *= d;
                 }
             }
             _ => {

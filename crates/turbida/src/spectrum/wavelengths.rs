@@ -3,7 +3,8 @@
 //! by the visible-importance density of pbrt-v4 / Mitsuba 3 so that the tails of 360–830 nm,
 //! where the CIE curves are tiny, get few samples.
 
-use super::sampled::N_SPECTRUM_SAMPLES;
+use super::colour::d65_normalised;
+use super::sampled::{N_SPECTRUM_SAMPLES, SampledSpectrum};
 use crate::conventions::{LAMBDA_MAX, LAMBDA_MIN};
 
 /// The 4 wavelengths (nm) of a path and the pdf each was sampled with (1/nm).
@@ -13,6 +14,10 @@ pub struct SampledWavelengths {
     pub lambda: [f32; N_SPECTRUM_SAMPLES],
     /// Sampling density of each wavelength, per nm. Zero once a secondary is terminated.
     pub pdf: [f32; N_SPECTRUM_SAMPLES],
+    /// The normalised D65 illuminant at each wavelength ([`d65_normalised`]), which every RGB
+    /// emitter multiplies in: looked up once per path instead of at every light sample (two
+    /// per path vertex in a cloud: the sun's and the sky's spectrum).
+    d65: [f32; N_SPECTRUM_SAMPLES],
 }
 
 /// Density of the visible-importance wavelength distribution at `lambda` (pbrt-v4
@@ -59,15 +64,25 @@ impl SampledWavelengths {
                 pdf[i] = visible_wavelengths_pdf(lambda[i]);
             }
         }
-        Self { lambda, pdf }
+        Self::with_pdf(lambda, pdf)
     }
     /// Fixed wavelengths with unit pdf (for tests and tabulation).
     #[must_use]
     pub fn fixed(lambda: [f32; N_SPECTRUM_SAMPLES]) -> Self {
+        Self::with_pdf(lambda, [1.0; N_SPECTRUM_SAMPLES])
+    }
+    fn with_pdf(lambda: [f32; N_SPECTRUM_SAMPLES], pdf: [f32; N_SPECTRUM_SAMPLES]) -> Self {
         Self {
             lambda,
-            pdf: [1.0; N_SPECTRUM_SAMPLES],
+            pdf,
+            d65: lambda.map(d65_normalised),
         }
+    }
+    /// [`d65_normalised`] at the wavelengths.
+    #[must_use]
+    #[inline]
+    pub fn d65(&self) -> SampledSpectrum {
+        SampledSpectrum(self.d65)
     }
     /// Keep only the hero wavelength: used where the path's direction depends on λ
     /// (dispersion, or a chromatic medium sampled without spectral MIS).
