@@ -55,7 +55,10 @@ impl SampledWavelengths {
             // 1/cosh²(0.0072(λ − 538)) is 1/cosh²(atanh z) = 1 − z²: no cosh per wavelength
             // (four cosh were 2 % of a cloud render). A clamped end keeps the pdf there.
             let z = 0.856_910_62 - 1.827_501_97 * up;
-            let l = 538.0 - 138.888_889 * z.atanh();
+            // atanh z = ½·ln((1 + z)/(1 − z)): `f32::atanh` is a call into `log1pf`, which
+            // was 4.6 % of a cloud render's time at four per camera sample; `logf` is
+            // about three times cheaper and as accurate here (|z| ≤ 0.971).
+            let l = 538.0 - 69.444_444 * ((1.0 + z) / (1.0 - z)).ln();
             if (LAMBDA_MIN..=LAMBDA_MAX).contains(&l) {
                 lambda[i] = l;
                 pdf[i] = VISIBLE_PDF_PEAK * (1.0 - z * z);
@@ -136,7 +139,8 @@ mod tests {
         }
     }
 
-    /// The pdf `sample_visible` computes from its inverse-CDF argument equals
+    /// `sample_visible` returns the wavelengths of [`sample_visible_wavelengths`] at the four
+    /// rotations of u, and the pdf it computes from its inverse-CDF argument equals
     /// [`visible_wavelengths_pdf`] at the wavelength it returns.
     #[test]
     fn sampled_pdf_equals_the_pdf_of_the_wavelength() {
@@ -144,9 +148,19 @@ mod tests {
         const N_U: usize = 10_000;
         /// Relative tolerance (f32 rounding of atanh and cosh).
         const REL_TOL: f32 = 2e-5;
+        /// Wavelength tolerance in nm (f32 rounding of atanh against ln).
+        const NM_TOL: f32 = 1e-3;
         for k in 0..N_U {
-            let wl = SampledWavelengths::sample_visible(k as f32 / N_U as f32);
+            let u = k as f32 / N_U as f32;
+            let wl = SampledWavelengths::sample_visible(u);
             for i in 0..N_SPECTRUM_SAMPLES {
+                let up = (u + i as f32 / N_SPECTRUM_SAMPLES as f32) % 1.0;
+                let l = sample_visible_wavelengths(up).clamp(LAMBDA_MIN, LAMBDA_MAX);
+                assert!(
+                    (wl.lambda[i] - l).abs() <= NM_TOL,
+                    "{} vs {l}",
+                    wl.lambda[i]
+                );
                 let want = visible_wavelengths_pdf(wl.lambda[i]);
                 assert!(
                     (wl.pdf[i] - want).abs() <= REL_TOL * want,
