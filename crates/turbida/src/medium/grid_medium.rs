@@ -160,7 +160,9 @@ impl GridMediumDesc {
 #[derive(Clone, Debug, PartialEq)]
 pub struct GridMedium {
     desc: GridMediumDesc,
-    medium_from_render: Transform,
+    /// Render space to the unit cube of the grids, (p_medium − min)/diagonal, as one matrix:
+    /// every lookup and every flight's DDA maps a point or ray with it.
+    unit_from_render: Transform,
     majorant: MajorantGrid,
     /// σt per unit density and the constant albedo, where they are the same at every
     /// wavelength ([`Spectrum::is_grey`]): read at every tentative collision, they are then
@@ -217,7 +219,10 @@ impl GridMedium {
                 |b| rgb.max_over(b),
             )?,
         };
-        let medium_from_render = desc.render_from_medium.inverse();
+        let b = desc.bounds;
+        let unit_from_render = Transform::scale(b.diagonal().recip())
+            .compose(&Transform::translate(-b.min))
+            .compose(&desc.render_from_medium.inverse());
         let any_wl = SampledWavelengths::fixed([550.0; 4]);
         let grey_sigma_t_unit = match &desc.sigma_t {
             GridSigmaT::Density { sigma_t, .. } if sigma_t.is_grey() => {
@@ -231,7 +236,7 @@ impl GridMedium {
         };
         Ok(Self {
             desc,
-            medium_from_render,
+            unit_from_render,
             majorant,
             grey_sigma_t_unit,
             grey_albedo,
@@ -284,27 +289,27 @@ impl GridMedium {
             GridSigmaT::Rgb(g) => self.desc.scale * g.lookup(u, wl, f),
         }
     }
-    /// Medium-space point → unit cube of the grids.
-    fn to_unit(&self, p: Vec3) -> Vec3 {
-        (p - self.desc.bounds.min) / self.desc.bounds.diagonal()
+    /// Render-space point → unit cube of the grids, and whether the medium is there at all
+    /// (outside the box a [`OutsideBounds::Vacuum`] medium is empty).
+    fn to_unit(&self, p: Vec3) -> Option<Vec3> {
+        let u = self.unit_from_render.point(p);
+        let inside = u.cmpge(Vec3::ZERO).all() && u.cmple(Vec3::ONE).all();
+        (inside || self.desc.outside != OutsideBounds::Vacuum).then_some(u)
     }
     /// σt at render-space point `p` (as [`Self::sample_point`]'s σa + σs).
     #[must_use]
     pub fn sigma_t_point(&self, p: Vec3, wl: &SampledWavelengths) -> SampledSpectrum {
-        let p = self.medium_from_render.point(p);
-        if self.desc.outside == OutsideBounds::Vacuum && !self.desc.bounds.contains(p) {
-            return SampledSpectrum::ZERO;
+        match self.to_unit(p) {
+            Some(u) => self.sigma_t_at(u, wl),
+            None => SampledSpectrum::ZERO,
         }
-        self.sigma_t_at(self.to_unit(p), wl)
     }
     /// The coefficients at render-space point `p`.
     #[must_use]
     pub fn sample_point(&self, p: Vec3, wl: &SampledWavelengths) -> MediumProperties {
-        let p = self.medium_from_render.point(p);
-        if self.desc.outside == OutsideBounds::Vacuum && !self.desc.bounds.contains(p) {
+        let Some(u) = self.to_unit(p) else {
             return MediumProperties::default();
-        }
-        let u = self.to_unit(p);
+        };
         let f = self.desc.filter;
         let sigma_t = self.sigma_t_at(u, wl);
         let albedo = match (&self.desc.albedo, self.grey_albedo) {
@@ -326,17 +331,16 @@ impl GridMedium {
     /// DDA segments inside `bounds`; with [`OutsideBounds::Clamp`] also segments outside.
     #[must_use]
     pub fn majorants(&self, ray: &Ray, t_max: f32, wl: &SampledWavelengths) -> MajorantIter<'_> {
-        let ray_m = Ray::new(
-            self.medium_from_render.point(ray.o),
-            self.medium_from_render.vector(ray.d),
+        // The majorant grid lives on the unit cube; map the ray there (t is unchanged).
+        let ray_u = Ray::new(
+            self.unit_from_render.point(ray.o),
+            self.unit_from_render.vector(ray.d),
         );
         // Majorants per unit of t: per scene unit times |d| in render space.
-        let unit = self.sigma_t_unit(wl) * ray.d.length();
-        // The majorant grid lives on the unit cube; map the ray there (t is unchanged).
-        let b = self.desc.bounds;
-        let ray_u = Ray::new(self.to_unit(ray_m.o), ray_m.d / b.diagonal());
-        let dda = self.majorant.dda(&ray_u, t_max, unit);
-        let sigma_n = SampledSpectrum::splat(self.desc.sigma_n * ray.d.length());
+        let len = ray.d.length();
+        let unit = self.sigma_t_unit(wl) * len;
+        let dda = self.majorant.dda_grid_space(&ray_u, t_max, unit);
+        let sigma_n = SampledSpectrum::splat(self.desc.sigma_n * len);
         if self.desc.outside == OutsideBounds::Vacuum {
             return MajorantIter::dda(dda).with_null_density(sigma_n);
         }

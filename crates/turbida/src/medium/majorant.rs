@@ -10,6 +10,12 @@ use crate::math::{Bounds3, Ray};
 use crate::spectrum::SampledSpectrum;
 use glam::Vec3;
 
+/// The grid space of a DDA.
+const UNIT_CUBE: Bounds3 = Bounds3 {
+    min: Vec3::ZERO,
+    max: Vec3::ONE,
+};
+
 /// Default majorant resolution, as pbrt-v4 (`MajorantGrid` 16³).
 pub const DEFAULT_MAJORANT_RES: [usize; 3] = [16, 16, 16];
 
@@ -124,7 +130,17 @@ impl MajorantGrid {
     /// are skipped (no segment: σt = 0 there), unless [`DdaIter::keep_empty_cells`].
     #[must_use]
     pub fn dda(&self, ray: &Ray, t_max: f32, sigma_t: SampledSpectrum) -> DdaIter<'_> {
-        DdaIter::new(self, ray, t_max, sigma_t)
+        let diag = self.bounds.diagonal();
+        let ray_g = Ray::new((ray.o - self.bounds.min) / diag, ray.d / diag);
+        DdaIter::new(self, &ray_g, t_max, sigma_t)
+    }
+    /// [`MajorantGrid::dda`] for a ray already in grid space, where the grid's bounds are the
+    /// unit cube (t is the same in both spaces): a medium that maps render space to its grid
+    /// with one matrix saves the per-flight divisions of the mapping.
+    #[must_use]
+    pub fn dda_grid_space(&self, ray_g: &Ray, t_max: f32, sigma_t: SampledSpectrum) -> DdaIter<'_> {
+        debug_assert_eq!(self.bounds, UNIT_CUBE, "a grid-space DDA needs unit bounds");
+        DdaIter::new(self, ray_g, t_max, sigma_t)
     }
 }
 
@@ -148,7 +164,10 @@ pub struct DdaIter<'a> {
 }
 
 impl<'a> DdaIter<'a> {
-    /// Set up the traversal (pbrt-v4 `DDAMajorantIterator` constructor).
+    /// Set up the traversal for a ray in grid space, [0, 1]³ (pbrt-v4
+    /// `DDAMajorantIterator` constructor). Three divisions, for 1/d: the slab test, the
+    /// first crossings and the per-cell steps all multiply by it (the setup was 10 % of a
+    /// cloud render's time with its fifteen divisions).
     fn new(grid: &'a MajorantGrid, ray: &Ray, t_max: f32, sigma_t: SampledSpectrum) -> Self {
         let mut it = Self {
             grid,
@@ -164,36 +183,34 @@ impl<'a> DdaIter<'a> {
             tail: [None, None],
             skip_empty: true,
         };
-        let Some((t0, t1)) = grid.bounds.intersect(ray.o, ray.d.recip(), t_max) else {
+        let inv_d = ray.d.recip();
+        let Some((t0, t1)) = UNIT_CUBE.intersect(ray.o, inv_d, t_max) else {
             return it;
         };
         // The slab test pads t1 by a few ulps for robustness; never pass the caller's t_max.
         let t1 = t1.min(t_max);
         it.t_min = t0;
         it.t_max = t1;
-        // Work in grid space [0,1]³, where t is unchanged.
-        let diag = grid.bounds.diagonal();
-        let o = (ray.o - grid.bounds.min) / diag;
-        let d = ray.d / diag;
-        let p = o + d * t0;
+        let p = ray.o + ray.d * t0;
         for a in 0..3 {
             let n = grid.res[a] as i32;
+            let nf = n as f32;
             // −0 would take the negative branch and divide into −∞.
-            let da = if d[a] == 0.0 { 0.0 } else { d[a] };
-            it.voxel[a] = ((p[a] * n as f32) as i32).clamp(0, n - 1);
-            it.delta_t[a] = 1.0 / (da.abs() * n as f32);
+            let da = if ray.d[a] == 0.0 { 0.0 } else { ray.d[a] };
+            it.voxel[a] = ((p[a] * nf) as i32).clamp(0, n - 1);
+            it.delta_t[a] = inv_d[a].abs() / nf;
             if da >= 0.0 {
-                let next = (it.voxel[a] + 1) as f32 / n as f32;
+                let next = (it.voxel[a] + 1) as f32 / nf;
                 it.next_crossing[a] = if da == 0.0 {
                     f32::INFINITY
                 } else {
-                    t0 + (next - p[a]) / da
+                    t0 + (next - p[a]) * inv_d[a]
                 };
                 it.step[a] = 1;
                 it.voxel_limit[a] = n;
             } else {
-                let next = it.voxel[a] as f32 / n as f32;
-                it.next_crossing[a] = t0 + (next - p[a]) / da;
+                let next = it.voxel[a] as f32 / nf;
+                it.next_crossing[a] = t0 + (next - p[a]) * inv_d[a];
                 it.step[a] = -1;
                 it.voxel_limit[a] = -1;
             }

@@ -256,7 +256,11 @@ fn dda_segments_tile_the_box_exactly_in_order() {
             ray.d = [Vec3::X, -Vec3::Y, Vec3::Z][k % 3];
             axis_aligned += 1;
         }
-        let Some((t0, t1)) = g.bounds().intersect(ray.o, ray.d.recip(), 10.0) else {
+        // The DDA runs in grid space, the box mapped to [0, 1]³ (t is the same there).
+        let (b, unit) = (g.bounds(), Bounds3::new(Vec3::ZERO, Vec3::ONE));
+        let d_g = ray.d / b.diagonal();
+        let Some((t0, t1)) = unit.intersect((ray.o - b.min) / b.diagonal(), d_g.recip(), 10.0)
+        else {
             assert_eq!(g.dda(&ray, 10.0, SampledSpectrum::ONE).count(), 0);
             continue;
         };
