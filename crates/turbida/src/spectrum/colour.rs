@@ -26,12 +26,32 @@ fn lerp_table(table: &[f32; N_CIE], lambda: f32) -> f32 {
 #[must_use]
 #[inline]
 pub fn cie_xyz_bar(lambda: f32) -> Vec3 {
+    // One range test, one index and two 12-byte loads for the three curves (the same
+    // arithmetic per component as three `lerp_table`s, so the same bits).
+    if !(CIE_LAMBDA_MIN..=CIE_LAMBDA_MAX).contains(&lambda) {
+        return Vec3::ZERO;
+    }
+    let x = lambda - CIE_LAMBDA_MIN;
+    let i = (x as usize).min(N_CIE - 2);
+    let t = x - i as f32;
+    let (a, b) = (CIE_XYZ[i], CIE_XYZ[i + 1]);
     Vec3::new(
-        lerp_table(&CIE_X, lambda),
-        lerp_table(&CIE_Y, lambda),
-        lerp_table(&CIE_Z, lambda),
+        a[0] * (1.0 - t) + b[0] * t,
+        a[1] * (1.0 - t) + b[1] * t,
+        a[2] * (1.0 - t) + b[2] * t,
     )
 }
+
+/// (x̄, ȳ, z̄) per nm, interleaved from the three CIE tables.
+static CIE_XYZ: [[f32; 3]; N_CIE] = {
+    let mut t = [[0.0; 3]; N_CIE];
+    let mut i = 0;
+    while i < N_CIE {
+        t[i] = [CIE_X[i], CIE_Y[i], CIE_Z[i]];
+        i += 1;
+    }
+    t
+};
 
 /// Scale that gives D65 luminance 1: ∫ȳ / ∫D65·ȳ.
 const D65_NORM: f32 = CIE_Y_INTEGRAL / CIE_D65_Y_INTEGRAL;
@@ -116,5 +136,35 @@ pub fn srgb_eotf(v: f32) -> f32 {
         v / 12.92
     } else {
         ((v + 0.055) / 1.055).powf(2.4)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The interleaved lookup gives the bits of the three tables' own interpolation, inside
+    /// the range, at its ends and outside it.
+    #[test]
+    fn interleaved_cie_lookup_equals_the_three_tables() {
+        /// Wavelength steps over 350–840 nm.
+        const N_STEPS: usize = 49_000;
+        for k in 0..=N_STEPS {
+            let l = 350.0 + 490.0 * k as f32 / N_STEPS as f32;
+            let want = Vec3::new(
+                lerp_table(&CIE_X, l),
+                lerp_table(&CIE_Y, l),
+                lerp_table(&CIE_Z, l),
+            );
+            assert_eq!(cie_xyz_bar(l), want, "λ = {l}");
+        }
+        for l in [CIE_LAMBDA_MIN, CIE_LAMBDA_MAX, f32::NAN, f32::INFINITY] {
+            let want = Vec3::new(
+                lerp_table(&CIE_X, l),
+                lerp_table(&CIE_Y, l),
+                lerp_table(&CIE_Z, l),
+            );
+            assert_eq!(cie_xyz_bar(l), want, "λ = {l}");
+        }
     }
 }
