@@ -43,6 +43,11 @@ const STACK: usize = 32;
 const WIDTH: usize = 4;
 /// Sub-ranges at least this long are built in parallel.
 const PARALLEL_MIN: usize = 32 * 1024;
+/// A scene of at most this many triangle packs and [`FLAT_MAX_ANALYTIC`] analytic shapes
+/// gets no tree: every query tests them all ([`FlatScene`]).
+const FLAT_MAX_PACKS: usize = 4;
+/// See [`FLAT_MAX_PACKS`].
+const FLAT_MAX_ANALYTIC: usize = 2;
 
 /// A primitive reference: shape index and primitive index within it (8 bytes).
 #[derive(Clone, Copy, Debug)]
@@ -200,6 +205,17 @@ enum BuildNode {
     },
 }
 
+/// A scene too small for a tree: its triangles as packs `0..packs`, then its analytic
+/// shapes, all tested by every query. Why: a volume's container is often the whole scene (a
+/// cloud in a 12-triangle `cube`), and every free flight and shadow ray queries it; the
+/// traversal's set-up and root-node test cost about twice the three [`Tri4`] tests
+/// themselves (470 instructions a query, 17 % of a cloud render).
+#[derive(Clone, Debug)]
+struct FlatScene {
+    packs: u8,
+    analytic: Vec<u32>,
+}
+
 /// The scene's shapes and a BVH over all their primitives.
 #[derive(Clone, Debug)]
 pub struct Aggregate {
@@ -216,6 +232,8 @@ pub struct Aggregate {
     nodes: Vec<WideNode>,
     /// Bounds of everything (the root's box, which no lane holds).
     bounds: Bounds3,
+    /// Set for a scene queried without its tree (then `nodes` is empty).
+    flat: Option<FlatScene>,
 }
 
 /// The closest hit of [`Aggregate::intersect_t`]: enough to build its [`SurfaceHit`] later.
@@ -268,7 +286,23 @@ impl Aggregate {
             refs: Vec::new(),
         };
         let mut bounds = Bounds3::EMPTY;
-        if !prims.is_empty() {
+        let n_analytic = prims.iter().filter(|p| p.analytic).count();
+        let n_tri = prims.len() - n_analytic;
+        let mut flat = None;
+        if !prims.is_empty()
+            && n_tri.div_ceil(LANES) <= FLAT_MAX_PACKS
+            && n_analytic <= FLAT_MAX_ANALYTIC
+        {
+            // Triangles first (as packs), then the analytic shapes, each in scene order.
+            prims.sort_by_key(|p| p.analytic);
+            bounds = prims.iter().fold(Bounds3::EMPTY, |b, p| b.union(p.bounds));
+            out.prims = &prims;
+            let packs = if n_tri > 0 { out.leaf(0, n_tri).1 } else { 0 };
+            flat = Some(FlatScene {
+                packs,
+                analytic: prims[n_tri..].iter().map(|p| p.r.shape).collect(),
+            });
+        } else if !prims.is_empty() {
             let root = build(&mut prims, 0, 0);
             bounds = root.bounds();
             out.prims = &prims;
@@ -287,6 +321,7 @@ impl Aggregate {
             refs,
             nodes,
             bounds,
+            flat,
         }
     }
 
@@ -454,6 +489,9 @@ impl Aggregate {
     #[must_use]
     pub fn intersect_t(&self, ray: &Ray, t_max: f32) -> Option<ClosestHit> {
         let r4 = Ray4::new(ray);
+        if let Some(f) = &self.flat {
+            return self.intersect_flat_t(f, ray, &r4, t_max);
+        }
         let mut best = None;
         self.traverse(ray, t_max, |first, count, t_max| {
             match self.leaf_closest(first, count, ray, &r4, t_max) {
@@ -473,6 +511,38 @@ impl Aggregate {
         })
     }
 
+    /// [`Aggregate::intersect_t`] of a [`FlatScene`]: its packs, then its analytic shapes.
+    fn intersect_flat_t(
+        &self,
+        f: &FlatScene,
+        ray: &Ray,
+        r4: &Ray4,
+        mut t_max: f32,
+    ) -> Option<ClosestHit> {
+        let mut best = None;
+        if f.packs > 0 {
+            if let Some((i, h)) = self.leaf_closest(0, f.packs, ray, r4, t_max) {
+                t_max = h.t;
+                best = Some(ClosestHit {
+                    shape: self.refs[i].shape,
+                    prim: self.refs[i].prim,
+                    hit: h,
+                });
+            }
+        }
+        for &shape in &f.analytic {
+            if let Some(h) = self.shapes[shape as usize].intersect_primitive_t(0, ray, t_max) {
+                t_max = h.t;
+                best = Some(ClosestHit {
+                    shape,
+                    prim: 0,
+                    hit: h,
+                });
+            }
+        }
+        best
+    }
+
     /// The point and geometric normal of [`Aggregate::surface_hit`] alone (see
     /// [`Shape::point_normal`]).
     #[must_use]
@@ -490,6 +560,14 @@ impl Aggregate {
     #[must_use]
     pub fn occluded(&self, ray: &Ray, t_max: f32) -> bool {
         let r4 = Ray4::new(ray);
+        if let Some(f) = &self.flat {
+            return (f.packs > 0 && self.leaf_occluded(0, f.packs, ray, &r4, t_max))
+                || f.analytic.iter().any(|&s| {
+                    self.shapes[s as usize]
+                        .intersect_primitive_t(0, ray, t_max)
+                        .is_some()
+                });
+        }
         let mut hit = false;
         self.traverse(ray, t_max, |first, count, t_max| {
             hit = self.leaf_occluded(first, count, ray, &r4, t_max);
@@ -803,6 +881,82 @@ mod tests {
         let mut rng = Pcg32::new(SEED, 0);
         let shapes = random_scene(&mut rng, 3000, 0.3, 40);
         let bvh = Aggregate::new(&shapes);
+        assert!(bvh.flat.is_none());
+        let hits = compare_with_brute_force(&bvh, &shapes, &mut rng);
+        // Both outcomes must be well represented for the test to mean anything.
+        assert!(hits > N_RAYS / 5 && hits < N_RAYS * 4 / 5, "{hits} hits");
+        let b = bvh.bounds();
+        for s in &shapes {
+            assert!(b.contains(s.bounds().min) && b.contains(s.bounds().max));
+        }
+    }
+
+    /// Scenes of up to [`FLAT_MAX_PACKS`] packs and [`FLAT_MAX_ANALYTIC`] analytic shapes are
+    /// queried without a tree, with the same closest hits (shape, primitive, t) as testing
+    /// every primitive; one more pack or analytic shape gets the tree.
+    #[test]
+    fn flat_scenes_match_brute_force() {
+        let mut rng = Pcg32::new(SEED, 7);
+        let t = Transform::IDENTITY;
+        let cube = |flip| Arc::new(Shape::Mesh(TriangleMesh::cube(t, flip).unwrap()));
+        let sphere =
+            |c: [f32; 3], r| Arc::new(Shape::Sphere(Sphere::new(c.into(), r, t, false).unwrap()));
+        let tris = |n: u32| {
+            let (mut p, mut idx) = (Vec::new(), Vec::new());
+            for i in 0..n {
+                let c = Vec3::new(-1.5 + 0.2 * i as f32, 0.3, -0.2);
+                p.extend([
+                    c,
+                    c + Vec3::new(0.5, 0.0, 0.1),
+                    c + Vec3::new(0.1, 0.6, 0.3),
+                ]);
+                idx.push([3 * i, 3 * i + 1, 3 * i + 2]);
+            }
+            Arc::new(Shape::Mesh(
+                TriangleMesh::new(p, None, None, idx, t, false, false).unwrap(),
+            ))
+        };
+        let flat_scenes = [
+            vec![cube(true)],
+            vec![cube(false)],
+            vec![sphere([0.0, 0.0, 0.0], 1.0)],
+            vec![
+                sphere([0.5, 0.0, 0.0], 0.8),
+                cube(true),
+                sphere([-0.5, 0.2, 0.0], 0.7),
+            ],
+            vec![cube(false), tris(4)],
+        ];
+        for shapes in &flat_scenes {
+            let agg = Aggregate::new(shapes);
+            assert!(agg.flat.is_some() && agg.nodes.is_empty());
+            let hits = compare_with_brute_force(&agg, shapes, &mut rng);
+            assert!(hits > N_RAYS / 20 && hits < N_RAYS, "{hits} hits");
+            let b = agg.bounds();
+            for s in shapes {
+                assert!(b.contains(s.bounds().min) && b.contains(s.bounds().max));
+            }
+        }
+        let over = [
+            vec![cube(false), tris(5)],
+            vec![
+                cube(false),
+                sphere([0.0; 3], 0.5),
+                sphere([0.1; 3], 0.5),
+                sphere([0.2; 3], 0.5),
+            ],
+        ];
+        for shapes in &over {
+            let agg = Aggregate::new(shapes);
+            assert!(agg.flat.is_none());
+            compare_with_brute_force(&agg, shapes, &mut rng);
+        }
+    }
+
+    /// Closest hits and occlusion of `bvh` against testing every primitive of `shapes`, for
+    /// [`N_RAYS`] random rays (some axis-aligned, half with a finite `t_max`); returns the
+    /// number of rays that hit.
+    fn compare_with_brute_force(bvh: &Aggregate, shapes: &[Arc<Shape>], rng: &mut Pcg32) -> usize {
         let (mut hits, mut occl) = (0, 0);
         for k in 0..N_RAYS {
             let o = 6.0 * Vec3::new(rng.uniform(), rng.uniform(), rng.uniform()) - 3.0;
@@ -823,7 +977,7 @@ mod tests {
                 4.0 * rng.uniform()
             };
             let a = bvh.intersect(&ray, t_max);
-            let b = brute_force(&shapes, &ray, t_max);
+            let b = brute_force(shapes, &ray, t_max);
             match (a, b) {
                 (Some((sa, ha)), Some((sb, hb))) => {
                     assert!(
@@ -839,13 +993,8 @@ mod tests {
             assert_eq!(o, b.is_some(), "ray {k}: occluded");
             occl += usize::from(o);
         }
-        // Both outcomes must be well represented for the test to mean anything.
-        assert!(hits > N_RAYS / 5 && hits < N_RAYS * 4 / 5, "{hits} hits");
         assert_eq!(occl, hits);
-        let b = bvh.bounds();
-        for s in &shapes {
-            assert!(b.contains(s.bounds().min) && b.contains(s.bounds().max));
-        }
+        hits
     }
 
     #[test]
