@@ -22,7 +22,7 @@ use crate::light::{
 };
 use crate::material::Material;
 use crate::math::{Transform, Vec3};
-use crate::shape::{Disk, Rectangle, Shape, Sphere, TriangleMesh};
+use crate::shape::{Cube, Disk, Rectangle, Shape, Sphere, TriangleMesh};
 use crate::spectrum::RgbKind;
 use crate::texture::Texture;
 
@@ -579,9 +579,7 @@ impl Builder<'_> {
                 d.emitter.as_ref(),
             ),
             P::Cube(d) => (
-                Shape::Mesh(
-                    TriangleMesh::cube(tw(d.to_world.as_ref())?, d.flip_normals).map_err(e)?,
-                ),
+                Shape::Cube(Cube::new(tw(d.to_world.as_ref())?, d.flip_normals).map_err(e)?),
                 d.bsdf.as_deref(),
                 d.emitter.as_ref(),
             ),

@@ -1,14 +1,16 @@
 //! Shapes: analytic surfaces and triangle meshes, their intersection and sampling.
 //!
 //! Every shape follows Mitsuba 3's definition and uv convention exactly (our images are
-//! compared pixel by pixel with Mitsuba renders): `sphere`, `rectangle`, `disk`, and triangle
-//! meshes (`cube`, `obj`, `ply`). Each has a `to_world` transform and `flip_normals`; meshes
-//! are transformed to render space when they are built.
+//! compared pixel by pixel with Mitsuba renders): `sphere`, `rectangle`, `disk`, triangle
+//! meshes (`obj`, `ply`), and `cube`, Mitsuba's 12-triangle mesh with a box's ray test. Each
+//! has a `to_world` transform and `flip_normals`; meshes are transformed to render space when
+//! they are built.
 //!
 //! Sampling: [`Shape::sample_area`] is uniform by area; [`Shape::sample_solid_angle`] samples
 //! the cone a sphere subtends from an outside point (pbrt-v4 `Sphere::Sample(ctx)`) and
 //! converts an area sample to solid angle for every other case.
 
+mod cube;
 mod disk;
 mod mesh;
 mod obj;
@@ -16,6 +18,7 @@ mod ply;
 mod rectangle;
 mod sphere;
 
+pub use cube::Cube;
 pub use disk::Disk;
 pub use mesh::{Triangle, TriangleMesh};
 pub use rectangle::Rectangle;
@@ -81,7 +84,9 @@ pub enum Shape {
     Rectangle(Rectangle),
     /// Mitsuba `disk`.
     Disk(Disk),
-    /// Triangle mesh (Mitsuba `cube`, `obj`, `ply`).
+    /// Mitsuba `cube`: its triangle mesh, intersected as a box.
+    Cube(Cube),
+    /// Triangle mesh (Mitsuba `obj`, `ply`, inline meshes).
     Mesh(TriangleMesh),
 }
 
@@ -93,6 +98,7 @@ impl Shape {
             Self::Sphere(s) => s.bounds(),
             Self::Rectangle(s) => s.bounds(),
             Self::Disk(s) => s.bounds(),
+            Self::Cube(s) => s.bounds(),
             Self::Mesh(s) => s.bounds(),
         }
     }
@@ -100,7 +106,7 @@ impl Shape {
     #[must_use]
     pub fn primitive_count(&self) -> usize {
         match self {
-            Self::Sphere(_) | Self::Rectangle(_) | Self::Disk(_) => 1,
+            Self::Sphere(_) | Self::Rectangle(_) | Self::Disk(_) | Self::Cube(_) => 1,
             Self::Mesh(s) => s.triangle_count(),
         }
     }
@@ -111,6 +117,7 @@ impl Shape {
             Self::Sphere(s) => s.bounds(),
             Self::Rectangle(s) => s.bounds(),
             Self::Disk(s) => s.bounds(),
+            Self::Cube(s) => s.bounds(),
             Self::Mesh(s) => s.triangle_bounds(i),
         }
     }
@@ -129,6 +136,7 @@ impl Shape {
             Self::Sphere(s) => s.intersect_t(ray, t_max),
             Self::Rectangle(s) => s.intersect_t(ray, t_max),
             Self::Disk(s) => s.intersect_t(ray, t_max),
+            Self::Cube(s) => s.intersect_t(ray, t_max),
             Self::Mesh(s) => s.intersect_triangle_t(i, ray, t_max),
         }
     }
@@ -140,6 +148,7 @@ impl Shape {
             Self::Sphere(s) => s.surface_hit(ray, h),
             Self::Rectangle(s) => s.surface_hit(ray, h),
             Self::Disk(s) => s.surface_hit(ray, h),
+            Self::Cube(s) => s.surface_hit(ray, h),
             Self::Mesh(s) => s.surface_hit(i, h),
         }
     }
@@ -151,6 +160,7 @@ impl Shape {
     pub fn point_normal(&self, i: u32, ray: &Ray, h: PrimitiveHit) -> (Vec3, Vec3) {
         match self {
             Self::Mesh(s) => s.point_normal(i, h),
+            Self::Cube(s) => s.point_normal(ray, h),
             _ => {
                 let s = self.surface_hit(i, ray, h);
                 (s.p, s.ng)
@@ -162,7 +172,7 @@ impl Shape {
     #[must_use]
     pub fn planar_normal(&self) -> Option<Vec3> {
         match self {
-            Self::Sphere(_) => None,
+            Self::Sphere(_) | Self::Cube(_) => None,
             Self::Rectangle(s) => Some(s.normal()),
             Self::Disk(s) => Some(s.normal()),
             Self::Mesh(s) => s.planar_normal(),
@@ -175,6 +185,7 @@ impl Shape {
             Self::Sphere(s) => s.area(),
             Self::Rectangle(s) => s.area(),
             Self::Disk(s) => s.area(),
+            Self::Cube(s) => s.area(),
             Self::Mesh(s) => s.area(),
         }
     }
@@ -185,6 +196,7 @@ impl Shape {
             Self::Sphere(s) => s.sample_area(u),
             Self::Rectangle(s) => s.sample_area(u),
             Self::Disk(s) => s.sample_area(u),
+            Self::Cube(s) => s.sample_area(u, uc),
             Self::Mesh(s) => s.sample_area(u, uc),
         }
     }

@@ -151,13 +151,21 @@ fn rectangle_and_disk_hits_match_mitsuba() {
 
 #[test]
 fn cube_hits_match_mitsuba() {
-    // Values from Mitsuba 3.9.1.
-    let c = Shape::Mesh(TriangleMesh::cube(Transform::IDENTITY, false).unwrap());
-    assert_eq!(c.primitive_count(), 12);
+    // Values from Mitsuba 3.9.1, for Mitsuba's mesh and for our box-tested cube.
+    let mesh = Shape::Mesh(TriangleMesh::cube(Transform::IDENTITY, false).unwrap());
+    assert_eq!(mesh.primitive_count(), 12);
+    let cube = Shape::Cube(Cube::new(Transform::IDENTITY, false).unwrap());
+    assert_eq!(cube.primitive_count(), 1);
+    for c in [mesh, cube] {
+        cube_hits_match_mitsuba_for(&c);
+    }
+}
+
+fn cube_hits_match_mitsuba_for(c: &Shape) {
     assert!((c.area() - 24.0).abs() < 1e-5);
     let n = [0.0, 0.0, 1.0];
     check(
-        hit(&c, [0.3, -0.5, 2.0], [0.0, 0.0, -1.0]),
+        hit(c, [0.3, -0.5, 2.0], [0.0, 0.0, -1.0]),
         1.0,
         [0.25, 0.65],
         n,
@@ -165,7 +173,7 @@ fn cube_hits_match_mitsuba() {
     );
     let n = [1.0, 0.0, 0.0];
     check(
-        hit(&c, [5.0, 0.3, -0.5], [-1.0, 0.0, 0.0]),
+        hit(c, [5.0, 0.3, -0.5], [-1.0, 0.0, 0.0]),
         4.0,
         [0.65, 0.75],
         n,
@@ -173,7 +181,7 @@ fn cube_hits_match_mitsuba() {
     );
     let n = [0.0, -1.0, 0.0];
     check(
-        hit(&c, [0.2, -5.0, 0.6], [0.0, 1.0, 0.0]),
+        hit(c, [0.2, -5.0, 0.6], [0.0, 1.0, 0.0]),
         4.0,
         [0.8, 0.6],
         n,
@@ -611,6 +619,7 @@ fn area_samples_lie_on_the_shape_with_pdf_one_over_area() {
         Shape::Rectangle(Rectangle::new(t, false).unwrap()),
         Shape::Disk(Disk::new(t, false).unwrap()),
         Shape::Mesh(TriangleMesh::cube(t, false).unwrap()),
+        Shape::Cube(Cube::new(t, false).unwrap()),
     ];
     let mut rng = Pcg32::new(SEED, 2);
     for s in &shapes {
@@ -674,6 +683,8 @@ fn point_normal_equals_the_full_hit() {
         Shape::Disk(Disk::new(t, true).unwrap()),
         Shape::Mesh(TriangleMesh::cube(t, false).unwrap()),
         Shape::Mesh(TriangleMesh::cube(t, true).unwrap()),
+        Shape::Cube(Cube::new(t, false).unwrap()),
+        Shape::Cube(Cube::new(t, true).unwrap()),
     ];
     // An OBJ with vertex normals (the shading normal differs from ng), and with face normals.
     let dir = temp_dir("point_normal");
@@ -699,4 +710,116 @@ fn point_normal_equals_the_full_hit() {
         }
         assert!(hits > N_RAYS / 4, "{hits} hits");
     }
+}
+
+/// The box-tested [`Cube`] finds the hits of its own 12-triangle mesh: the same t, point,
+/// normals, uv, ∂p/∂u and triangle, under rotated, sheared, non-uniformly scaled and flipped
+/// transforms, from outside and from inside. The two may disagree only on rays that cross
+/// within [`EDGE_TOL`] of a face edge, where the triangles' own tests are not watertight.
+#[test]
+fn cube_matches_its_triangle_mesh() {
+    /// Rays per transform.
+    const N_RAYS: usize = 20_000;
+    /// Object-space distance to a face edge within which hit or miss may differ.
+    const EDGE_TOL: f32 = 1e-4;
+    /// Relative tolerance on t, p, uv and ∂p/∂u (different f32 operation orders).
+    const REL_TOL: f32 = 2e-4;
+    let shear = Transform {
+        m: crate::math::Mat4::from_cols_array(&[
+            1.0, 0.2, 0.0, 0.0, 0.0, 1.0, 0.3, 0.0, 0.1, 0.0, 1.0, 0.0, 0.0, 0.0, 0.0, 1.0,
+        ]),
+        m_inv: crate::math::Mat4::from_cols_array(&[
+            1.0, 0.2, 0.0, 0.0, 0.0, 1.0, 0.3, 0.0, 0.1, 0.0, 1.0, 0.0, 0.0, 0.0, 0.0, 1.0,
+        ])
+        .inverse(),
+    };
+    let transforms = [
+        Transform::IDENTITY,
+        Transform::translate(Vec3::new(0.3, -0.2, 1.0))
+            .compose(&Transform::rotate(
+                Vec3::new(1.0, 2.0, 0.5).normalize(),
+                33.0,
+            ))
+            .compose(&Transform::scale(Vec3::new(0.6, 1.7, 0.9))),
+        shear.compose(&Transform::scale(Vec3::new(2.0, 0.5, 1.0))),
+    ];
+    let mut rng = Pcg32::new(SEED, 21);
+    let (mut hits, mut edge_cases) = (0, 0);
+    for t in &transforms {
+        for flip in [false, true] {
+            let cube = Shape::Cube(Cube::new(*t, flip).unwrap());
+            let mesh = Shape::Mesh(TriangleMesh::cube(*t, flip).unwrap());
+            let from_world = t.inverse();
+            for k in 0..N_RAYS {
+                // Half the origins inside the box, half outside.
+                let r = if k % 2 == 0 { 0.95 } else { 3.0 };
+                let o = t.point(
+                    r * (2.0 * Vec3::new(rng.uniform(), rng.uniform(), rng.uniform()) - 1.0),
+                );
+                let target =
+                    t.point(2.0 * Vec3::new(rng.uniform(), rng.uniform(), rng.uniform()) - 1.0);
+                let ray = Ray::new(o, (target - o) * (0.5 + rng.uniform()));
+                let t_max = if k % 3 == 0 {
+                    1.5 * rng.uniform()
+                } else {
+                    f32::INFINITY
+                };
+                let a = cube.intersect_primitive(0, &ray, t_max);
+                let b = hit_with(&mesh, &ray, t_max);
+                // Distance of a hit from the edges of its face, in object space.
+                let edge = |h: &SurfaceHit| {
+                    let q = from_world.point(h.p).abs();
+                    let mut c = [q.x, q.y, q.z];
+                    c.sort_by(f32::total_cmp);
+                    1.0 - c[1]
+                };
+                match (a, b) {
+                    (Some(a), Some(b)) => {
+                        let near =
+                            |x: Vec3, y: Vec3| (x - y).length() <= REL_TOL * (1.0 + y.length());
+                        if edge(&b) < EDGE_TOL && (a.t - b.t).abs() > REL_TOL * b.t {
+                            edge_cases += 1;
+                            continue;
+                        }
+                        assert!((a.t - b.t).abs() <= REL_TOL * b.t, "t {} vs {}", a.t, b.t);
+                        assert!(near(a.p, b.p), "p {} vs {}", a.p, b.p);
+                        assert!(near(a.ng, b.ng) && near(a.ns, b.ns), "{a:?} vs {b:?}");
+                        assert!(
+                            (a.uv - b.uv).abs().max_element() <= REL_TOL,
+                            "{a:?} vs {b:?}"
+                        );
+                        assert!(near(a.dpdu, b.dpdu), "{a:?} vs {b:?}");
+                        // The face diagonal belongs to both triangles.
+                        let q = from_world.point(b.p);
+                        let on_diagonal = {
+                            let mut c = [q.x, q.y, q.z];
+                            c.sort_by(|x, y| x.abs().total_cmp(&y.abs()));
+                            (c[0].abs() - c[1].abs()).abs() < EDGE_TOL
+                        };
+                        assert!(a.prim == b.prim || on_diagonal, "{a:?} vs {b:?}");
+                        hits += 1;
+                    }
+                    (None, None) => {}
+                    (Some(h), None) | (None, Some(h)) => {
+                        assert!(edge(&h) < EDGE_TOL, "cube {a:?} vs mesh {b:?} for {ray:?}");
+                        edge_cases += 1;
+                    }
+                }
+            }
+        }
+    }
+    assert!(hits > 3 * N_RAYS, "{hits} hits");
+    assert!(edge_cases < N_RAYS / 100, "{edge_cases} edge cases");
+}
+
+/// The closest hit of `s` along `ray` before `t_max`, over all its primitives.
+fn hit_with(s: &Shape, ray: &Ray, t_max: f32) -> Option<SurfaceHit> {
+    let mut best: Option<SurfaceHit> = None;
+    for i in 0..s.primitive_count() as u32 {
+        let t = best.map_or(t_max, |h| h.t);
+        if let Some(h) = s.intersect_primitive(i, ray, t) {
+            best = Some(h);
+        }
+    }
+    best
 }
