@@ -6,16 +6,30 @@
 //! 4-triangle tests a query (with the node test, about 470 instructions and 17 % of a cloud
 //! render); the slab test needs two transforms and six products. With the tree-less query of
 //! small scenes (`accel::bvh`), the cloud render took 8.6 % fewer instructions and
-//! `homogeneous_box` 16 % fewer. The hit is handed to the mesh as the triangle and
-//! barycentrics Möller–Trumbore would have found, so point, normals, uv, ∂p/∂u, area sampling
-//! and the triangle index are the mesh's own.
+//! `homogeneous_box` 16 % fewer. The hit's normal, uv and ∂p/∂u are the mesh's (each is
+//! constant or affine on a face, so they are precomputed per face from the mesh's corners),
+//! area sampling is the mesh's, and the triangle index is the one the mesh would report.
 
-use super::mesh::CUBE_FACES;
+use super::mesh::{CUBE_FACES, CUBE_UV};
 use super::{PrimitiveHit, ShapeSample, SurfaceHit, TriangleMesh};
-use crate::math::{Bounds3, Ray, Transform, Vec2, Vec3};
+use crate::math::{Bounds3, Mat3, Ray, Transform, Vec2, Vec3};
 
 /// Index into [`CUBE_FACES`] of the face with outward object normal ±axis: `[axis][+]`.
 const FACE_OF: [[usize; 2]; 3] = [[4, 2], [0, 1], [5, 3]];
+
+/// What a hit on one face needs, precomputed from the mesh's corners.
+#[derive(Clone, Copy, Debug)]
+struct Face {
+    /// The axis the face is normal to, and the two in-plane axes (x, y below).
+    axis: usize,
+    /// Unit geometric normal in render space: the mesh's winding normal (after
+    /// `flip_normals`), which is also its shading normal on a flat face.
+    n: Vec3,
+    /// uv as an affine function of the object point: u = c·(1, x, y), v = c'·(1, x, y).
+    uv: [Vec3; 2],
+    /// ∂p/∂u in render space (constant on the face).
+    dpdu: Vec3,
+}
 
 /// Mitsuba's `cube` (see the module documentation).
 #[derive(Clone, Debug)]
@@ -23,6 +37,7 @@ pub struct Cube {
     mesh: TriangleMesh,
     /// Render space to object space.
     from_world: Transform,
+    faces: [Face; 6],
 }
 
 impl Cube {
@@ -33,9 +48,39 @@ impl Cube {
         if mesh.triangle_count() != 12 {
             return Err("cube: 'to_world' must be a finite, invertible transform".into());
         }
+        let faces = std::array::from_fn(|f| {
+            let (normal, c) = CUBE_FACES[f];
+            let axis = normal.iter().position(|&v| v != 0.0).unwrap_or(0);
+            let (xa, ya) = ((axis + 1) % 3, (axis + 2) % 3);
+            // The mesh's winding normal of the face's first triangle (c0, c1, c2).
+            let [p0, p1, p2] = [c[0], c[1], c[2]].map(|q| to_world.point(Vec3::from(q)));
+            let n = (p1 - p0).cross(p2 - p0).normalize();
+            let n = if flip_normals { -n } else { n };
+            // uv is affine on the face: fit it through corners 0, 1 and 3.
+            let rows = Mat3::from_cols(
+                Vec3::ONE,
+                Vec3::new(c[0][xa], c[1][xa], c[3][xa]),
+                Vec3::new(c[0][ya], c[1][ya], c[3][ya]),
+            )
+            .inverse();
+            let fit = |k: usize| rows * Vec3::new(CUBE_UV[0][k], CUBE_UV[1][k], CUBE_UV[3][k]);
+            let uv = [fit(0), fit(1)];
+            // ∂(x, y)/∂u from the inverse of the linear part of (x, y) ↦ (u, v).
+            let det = uv[0].y * uv[1].z - uv[0].z * uv[1].y;
+            let mut dq = Vec3::ZERO;
+            dq[xa] = uv[1].z / det;
+            dq[ya] = -uv[1].y / det;
+            Face {
+                axis,
+                n,
+                uv,
+                dpdu: to_world.vector(dq),
+            }
+        });
         Ok(Self {
             mesh,
             from_world: to_world.inverse(),
+            faces,
         })
     }
 
@@ -111,56 +156,46 @@ impl Cube {
         })
     }
 
-    /// The mesh triangle and its barycentrics (b1, b2) at an [`Cube::intersect_t`] result.
-    fn triangle_hit(&self, ray: &Ray, h: PrimitiveHit) -> (u32, PrimitiveHit) {
-        let f = (h.st.x as usize).min(5);
-        let (normal, c) = CUBE_FACES[f];
-        let axis = normal.iter().position(|&v| v != 0.0).unwrap_or(0);
-        let (ua, va) = ((axis + 1) % 3, (axis + 2) % 3);
-        let q = self.from_world.point(ray.o) + h.t * self.from_world.vector(ray.d);
-        let q = [q[ua].clamp(-1.0, 1.0), q[va].clamp(-1.0, 1.0)];
-        // Barycentrics of q in the triangle (a, b, c) of the face plane: q = a + b1·(b − a)
-        // + b2·(c − a). The corners are ±1, so the edges and the determinant are exact.
-        let bary = |a: [f32; 3], b: [f32; 3], c: [f32; 3]| {
-            let (e1, e2) = (
-                [b[ua] - a[ua], b[va] - a[va]],
-                [c[ua] - a[ua], c[va] - a[va]],
-            );
-            let w = [q[0] - a[ua], q[1] - a[va]];
-            let det = e1[0] * e2[1] - e1[1] * e2[0];
-            let b1 = (w[0] * e2[1] - w[1] * e2[0]) / det;
-            let b2 = (e1[0] * w[1] - e1[1] * w[0]) / det;
-            (b1, b2)
-        };
-        // Triangles (c0, c1, c2) and (c3, c0, c2), as `TriangleMesh::cube` builds them.
-        let (b1, b2) = bary(c[0], c[1], c[2]);
-        let (tri, b1, b2) = if b1 >= 0.0 && b2 >= 0.0 && b1 + b2 <= 1.0 {
-            (2 * f as u32, b1, b2)
-        } else {
-            let (b1, b2) = bary(c[3], c[0], c[2]);
-            (2 * f as u32 + 1, b1.max(0.0), b2.max(0.0))
-        };
-        (
-            tri,
-            PrimitiveHit {
-                t: h.t,
-                st: Vec2::new(b1, b2),
-            },
-        )
+    /// The face of an [`Cube::intersect_t`] result.
+    fn face(h: PrimitiveHit) -> usize {
+        (h.st.x as usize).min(5)
     }
 
-    /// The surface hit for an [`Cube::intersect_t`] result of `ray`: the mesh's hit on the
-    /// triangle there.
+    /// The surface hit for an [`Cube::intersect_t`] result of `ray`: the point on the ray,
+    /// the face's normal, its affine uv and ∂p/∂u, and the mesh triangle there.
     #[must_use]
     pub fn surface_hit(&self, ray: &Ray, h: PrimitiveHit) -> SurfaceHit {
-        let (tri, th) = self.triangle_hit(ray, h);
-        self.mesh.surface_hit(tri, th)
+        let f = Self::face(h);
+        let face = &self.faces[f];
+        let p = ray.at(h.t);
+        let q = self.from_world.point(p);
+        let (xa, ya) = ((face.axis + 1) % 3, (face.axis + 2) % 3);
+        let (x, y) = (q[xa].clamp(-1.0, 1.0), q[ya].clamp(-1.0, 1.0));
+        let q1 = Vec3::new(1.0, x, y);
+        // Triangles (c0, c1, c2) and (c3, c0, c2), as `TriangleMesh::cube` builds them: the
+        // point is in the first on c1's side of the diagonal c0–c2 (corners are ±1, so the
+        // side test is exact).
+        let c = CUBE_FACES[f].1;
+        let side = |k: usize| {
+            (c[2][xa] - c[0][xa]) * (c[k][ya] - c[0][ya])
+                - (c[2][ya] - c[0][ya]) * (c[k][xa] - c[0][xa])
+        };
+        let here = (c[2][xa] - c[0][xa]) * (y - c[0][ya]) - (c[2][ya] - c[0][ya]) * (x - c[0][xa]);
+        let first = here * side(1) >= 0.0;
+        SurfaceHit {
+            t: h.t,
+            p,
+            ng: face.n,
+            ns: face.n,
+            uv: Vec2::new(face.uv[0].dot(q1), face.uv[1].dot(q1)),
+            dpdu: face.dpdu,
+            prim: 2 * f as u32 + u32::from(!first),
+        }
     }
 
     /// The point and geometric normal of [`Cube::surface_hit`].
     #[must_use]
     pub fn point_normal(&self, ray: &Ray, h: PrimitiveHit) -> (Vec3, Vec3) {
-        let (tri, th) = self.triangle_hit(ray, h);
-        self.mesh.point_normal(tri, th)
+        (ray.at(h.t), self.faces[Self::face(h)].n)
     }
 }

@@ -69,6 +69,9 @@ impl Triangle {
     }
 }
 
+/// The uvs of each face's 4 corners of [`CUBE_FACES`] (Mitsuba's `cube`).
+pub(super) const CUBE_UV: [[f32; 2]; 4] = [[0., 1.], [1., 1.], [1., 0.], [0., 0.]];
+
 /// Mitsuba's `cube` per face: the outward normal, then the 4 corners in Mitsuba's order (the
 /// face's triangles are corners (0, 1, 2) and (3, 0, 2); uvs repeat per face).
 pub(super) const CUBE_FACES: [([f32; 3], [[f32; 3]; 4]); 6] = [
@@ -224,7 +227,7 @@ impl TriangleMesh {
     /// Mitsuba's `cube`: [-1,1]³ as 12 triangles on 24 vertices, with Mitsuba's face order,
     /// winding, per-face normals and uvs (read from Mitsuba 3.9.1's `vertex_*_buffer()`).
     pub fn cube(to_world: Transform, flip_normals: bool) -> Result<Self, String> {
-        const UV: [[f32; 2]; 4] = [[0., 1.], [1., 1.], [1., 0.], [0., 0.]];
+        const UV: [[f32; 2]; 4] = CUBE_UV;
         let (mut p, mut n, mut uv, mut idx) = (vec![], vec![], vec![], vec![]);
         for (f, (normal, corners)) in CUBE_FACES.iter().enumerate() {
             let b = 4 * f as u32;

@@ -713,8 +713,8 @@ fn point_normal_equals_the_full_hit() {
 }
 
 /// The box-tested [`Cube`] finds the hits of its own 12-triangle mesh: the same t, point,
-/// normals, uv, ∂p/∂u and triangle, under rotated, sheared, non-uniformly scaled and flipped
-/// transforms, from outside and from inside. The two may disagree only on rays that cross
+/// normals, uv, ∂p/∂u and triangle, under rotated, sheared, non-uniformly scaled, mirrored and
+/// flipped transforms, from outside and from inside. The two may disagree only on rays that cross
 /// within [`EDGE_TOL`] of a face edge, where the triangles' own tests are not watertight.
 #[test]
 fn cube_matches_its_triangle_mesh() {
@@ -742,6 +742,8 @@ fn cube_matches_its_triangle_mesh() {
             ))
             .compose(&Transform::scale(Vec3::new(0.6, 1.7, 0.9))),
         shear.compose(&Transform::scale(Vec3::new(2.0, 0.5, 1.0))),
+        // A mirror: the winding normal turns inwards, as the mesh's does.
+        Transform::scale(Vec3::new(-1.0, 0.8, 1.2)),
     ];
     let mut rng = Pcg32::new(SEED, 21);
     let (mut hits, mut edge_cases) = (0, 0);
