@@ -24,7 +24,10 @@ fi
 
 echo "== pytest"
 set +e
-TURBIDA_BIN="$PWD/target/release/turbida" "$VENV/bin/python" -m pytest -q -ra --runslow tests/python "$@"
+# Cargo's own output folder, which CARGO_TARGET_DIR moves (relative to here, as cargo reads it).
+TARGET_DIR=${CARGO_TARGET_DIR:-target}
+case "$TARGET_DIR" in /*) ;; *) TARGET_DIR="$PWD/$TARGET_DIR" ;; esac
+TURBIDA_BIN="$TARGET_DIR/release/turbida" "$VENV/bin/python" -m pytest -q -ra --runslow tests/python "$@"
 rc=$?
 set -e
 if [ "$rc" -eq 5 ]; then
