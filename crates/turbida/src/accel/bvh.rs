@@ -207,9 +207,11 @@ enum BuildNode {
 
 /// A scene too small for a tree: its triangles as packs `0..packs`, then its analytic
 /// shapes, all tested by every query. Why: a volume's container is often the whole scene (a
-/// cloud in a 12-triangle `cube`), and every free flight and shadow ray queries it; the
-/// traversal's set-up and root-node test cost about twice the three [`Tri4`] tests
-/// themselves (470 instructions a query, 17 % of a cloud render).
+/// cloud in a `cube`), and every free flight and shadow ray queries it. With the cube's own
+/// box test ([`crate::shape::Cube`]) such a query is one call instead of the traversal's
+/// set-up, root-node test and leaf dispatch: the cloud render went 175 → 150 M instructions
+/// (32², 15 spp) with both. For triangles alone a flat query is only as fast as the tree
+/// (the cube as 12 triangles: 177 vs 175 M), since leaf boxes cull packs a flat query tests.
 #[derive(Clone, Debug)]
 struct FlatScene {
     packs: u8,
@@ -428,7 +430,9 @@ impl Aggregate {
     /// The closest hit with t in (0, `t_max`) among the leaf of `count` packs from `first`,
     /// as the slot in `refs` and the hit: of equally near primitives, the first in leaf
     /// order, as testing them one by one in order with a shrinking `t_max` would keep.
-    #[inline]
+    // Always inlined: with a second caller (the flat scene) the compiler kept it out of line
+    // in the traversal too, +5.6 % instructions on `homo_null_envmap`.
+    #[inline(always)]
     fn leaf_closest(
         &self,
         first: usize,
@@ -460,7 +464,7 @@ impl Aggregate {
     }
 
     /// Whether the leaf of `count` packs from `first` has a hit with t in (0, `t_max`).
-    #[inline]
+    #[inline(always)]
     fn leaf_occluded(&self, first: usize, count: u8, ray: &Ray, r4: &Ray4, t_max: f32) -> bool {
         let packs = first..first + usize::from(count & !MIXED);
         if count & MIXED != 0 {
@@ -512,6 +516,7 @@ impl Aggregate {
     }
 
     /// [`Aggregate::intersect_t`] of a [`FlatScene`]: its packs, then its analytic shapes.
+    #[inline(never)]
     fn intersect_flat_t(
         &self,
         f: &FlatScene,
@@ -543,6 +548,17 @@ impl Aggregate {
         best
     }
 
+    /// [`Aggregate::occluded`] of a [`FlatScene`].
+    #[inline(never)]
+    fn occluded_flat(&self, f: &FlatScene, ray: &Ray, r4: &Ray4, t_max: f32) -> bool {
+        (f.packs > 0 && self.leaf_occluded(0, f.packs, ray, r4, t_max))
+            || f.analytic.iter().any(|&s| {
+                self.shapes[s as usize]
+                    .intersect_primitive_t(0, ray, t_max)
+                    .is_some()
+            })
+    }
+
     /// The point and geometric normal of [`Aggregate::surface_hit`] alone (see
     /// [`Shape::point_normal`]).
     #[must_use]
@@ -561,12 +577,7 @@ impl Aggregate {
     pub fn occluded(&self, ray: &Ray, t_max: f32) -> bool {
         let r4 = Ray4::new(ray);
         if let Some(f) = &self.flat {
-            return (f.packs > 0 && self.leaf_occluded(0, f.packs, ray, &r4, t_max))
-                || f.analytic.iter().any(|&s| {
-                    self.shapes[s as usize]
-                        .intersect_primitive_t(0, ray, t_max)
-                        .is_some()
-                });
+            return self.occluded_flat(f, ray, &r4, t_max);
         }
         let mut hit = false;
         self.traverse(ray, t_max, |first, count, t_max| {

@@ -5,10 +5,10 @@
 //! flight and every shadow ray in such a scene queries it. As 12 triangles that was three
 //! 4-triangle tests a query (with the node test, about 470 instructions and 17 % of a cloud
 //! render); the slab test needs two transforms and six products. With the tree-less query of
-//! small scenes (`accel::bvh`), the cloud render took 8.6 % fewer instructions and
-//! `homogeneous_box` 16 % fewer. The hit's normal, uv and ∂p/∂u are the mesh's (each is
-//! constant or affine on a face, so they are precomputed per face from the mesh's corners),
-//! area sampling is the mesh's, and the triangle index is the one the mesh would report.
+//! small scenes (`accel::bvh`), the cloud render took 14 % fewer instructions (175 → 150 M at
+//! 32², 15 spp). The hit's normal, uv and ∂p/∂u are the mesh's (each is constant or affine on
+//! a face, so they are precomputed per face from the mesh's corners), area sampling is the
+//! mesh's, and the triangle index is the one the mesh would report.
 
 use super::mesh::{CUBE_FACES, CUBE_UV};
 use super::{PrimitiveHit, ShapeSample, SurfaceHit, TriangleMesh};
@@ -82,12 +82,6 @@ impl Cube {
             from_world: to_world.inverse(),
             faces,
         })
-    }
-
-    /// The cube as Mitsuba's triangle mesh.
-    #[must_use]
-    pub fn mesh(&self) -> &TriangleMesh {
-        &self.mesh
     }
 
     /// Render-space bounds.
