@@ -10,7 +10,8 @@ use crate::conventions::{LAMBDA_MAX, LAMBDA_MIN};
 /// The 4 wavelengths (nm) of a path and the pdf each was sampled with (1/nm).
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct SampledWavelengths {
-    /// Wavelengths in nm.
+    /// Wavelengths in nm. Set at construction only: the D65 values below are derived from
+    /// them.
     pub lambda: [f32; N_SPECTRUM_SAMPLES],
     /// Sampling density of each wavelength, per nm. Zero once a secondary is terminated.
     pub pdf: [f32; N_SPECTRUM_SAMPLES],
