@@ -8,17 +8,23 @@ use super::cie::{
 use super::{N_SPECTRUM_SAMPLES, SampledSpectrum, SampledWavelengths};
 use glam::{Mat3, Vec3};
 
-/// Linear interpolation in a 1 nm table starting at 360 nm; zero outside [360, 830] nm.
+/// Where `lambda` falls in the 1 nm tables starting at 360 nm: the lower node and the weight
+/// of the upper one; `None` outside [360, 830] nm.
 #[inline]
-fn lerp_table(table: &[f32; N_CIE], lambda: f32) -> f32 {
+fn table_position(lambda: f32) -> Option<(usize, f32)> {
     // `!(a..=b).contains` also rejects NaN.
     if !(CIE_LAMBDA_MIN..=CIE_LAMBDA_MAX).contains(&lambda) {
-        return 0.0;
+        return None;
     }
     let x = lambda - CIE_LAMBDA_MIN;
     let i = (x as usize).min(N_CIE - 2);
-    let t = x - i as f32;
-    table[i] * (1.0 - t) + table[i + 1] * t
+    Some((i, x - i as f32))
+}
+
+/// Linear interpolation in a 1 nm table starting at 360 nm; zero outside [360, 830] nm.
+#[inline]
+fn lerp_table(table: &[f32; N_CIE], lambda: f32) -> f32 {
+    table_position(lambda).map_or(0.0, |(i, t)| table[i] * (1.0 - t) + table[i + 1] * t)
 }
 
 /// The CIE 1931 2° colour matching functions (x̄, ȳ, z̄) at `lambda` nm (zero outside
@@ -28,12 +34,9 @@ fn lerp_table(table: &[f32; N_CIE], lambda: f32) -> f32 {
 pub fn cie_xyz_bar(lambda: f32) -> Vec3 {
     // One range test, one index and two 12-byte loads for the three curves (the same
     // arithmetic per component as three `lerp_table`s, so the same bits).
-    if !(CIE_LAMBDA_MIN..=CIE_LAMBDA_MAX).contains(&lambda) {
+    let Some((i, t)) = table_position(lambda) else {
         return Vec3::ZERO;
-    }
-    let x = lambda - CIE_LAMBDA_MIN;
-    let i = (x as usize).min(N_CIE - 2);
-    let t = x - i as f32;
+    };
     let (a, b) = (CIE_XYZ[i], CIE_XYZ[i + 1]);
     Vec3::new(
         a[0] * (1.0 - t) + b[0] * t,

@@ -38,7 +38,18 @@ const VISIBLE_PDF_PEAK: f32 = 0.003_939_804_2;
 /// Inverse CDF of [`visible_wavelengths_pdf`] (pbrt-v4 `SampleVisibleWavelengths`).
 #[must_use]
 pub fn sample_visible_wavelengths(u: f32) -> f32 {
-    538.0 - 138.888_889 * (0.856_910_62 - 1.827_501_97 * u).atanh()
+    visible_inverse_cdf(u).0
+}
+
+/// λ = 538 − 138.888889·atanh(z) with z = 0.85691062 − 1.82750197·u, and z itself.
+///
+/// atanh z = ½·ln((1 + z)/(1 − z)): `f32::atanh` is a call into `log1pf`, which was 4.6 % of
+/// a cloud render's time at four per camera sample; `logf` is about three times cheaper and
+/// as accurate here (|z| ≤ 0.971).
+#[inline]
+fn visible_inverse_cdf(u: f32) -> (f32, f32) {
+    let z = 0.856_910_62 - 1.827_501_97 * u;
+    (538.0 - 69.444_444 * ((1.0 + z) / (1.0 - z)).ln(), z)
 }
 
 impl SampledWavelengths {
@@ -55,11 +66,7 @@ impl SampledWavelengths {
             // λ = 538 − 138.888889·atanh(z), and 0.0072·138.888889 = 1, so the pdf's
             // 1/cosh²(0.0072(λ − 538)) is 1/cosh²(atanh z) = 1 − z²: no cosh per wavelength
             // (four cosh were 2 % of a cloud render). A clamped end keeps the pdf there.
-            let z = 0.856_910_62 - 1.827_501_97 * up;
-            // atanh z = ½·ln((1 + z)/(1 − z)): `f32::atanh` is a call into `log1pf`, which
-            // was 4.6 % of a cloud render's time at four per camera sample; `logf` is
-            // about three times cheaper and as accurate here (|z| ≤ 0.971).
-            let l = 538.0 - 69.444_444 * ((1.0 + z) / (1.0 - z)).ln();
+            let (l, z) = visible_inverse_cdf(up);
             if (LAMBDA_MIN..=LAMBDA_MAX).contains(&l) {
                 lambda[i] = l;
                 pdf[i] = VISIBLE_PDF_PEAK * (1.0 - z * z);
@@ -140,8 +147,8 @@ mod tests {
         }
     }
 
-    /// `sample_visible` returns the wavelengths of [`sample_visible_wavelengths`] at the four
-    /// rotations of u, and the pdf it computes from its inverse-CDF argument equals
+    /// `sample_visible` returns pbrt-v4's inverse CDF 538 − 138.888889·atanh(z) (with `f32::atanh`)
+    /// at the four rotations of u, and the pdf it computes from its inverse-CDF argument equals
     /// [`visible_wavelengths_pdf`] at the wavelength it returns.
     #[test]
     fn sampled_pdf_equals_the_pdf_of_the_wavelength() {
@@ -156,7 +163,8 @@ mod tests {
             let wl = SampledWavelengths::sample_visible(u);
             for i in 0..N_SPECTRUM_SAMPLES {
                 let up = (u + i as f32 / N_SPECTRUM_SAMPLES as f32) % 1.0;
-                let l = sample_visible_wavelengths(up).clamp(LAMBDA_MIN, LAMBDA_MAX);
+                let atanh = 538.0 - 138.888_889 * (0.856_910_62 - 1.827_501_97 * up).atanh();
+                let l = atanh.clamp(LAMBDA_MIN, LAMBDA_MAX);
                 assert!(
                     (wl.lambda[i] - l).abs() <= NM_TOL,
                     "{} vs {l}",
