@@ -17,7 +17,11 @@
 //! than a further split. On the peer scene `homo_null_envmap` (8,700 triangles, a ray starts
 //! inside a sphere mesh) one-triangle-at-a-time leaves tested 16.7 triangles per ray, 2.6
 //! per leaf, with a data-dependent branch on each; the packs cut that render by 26 %.
+//!
+//! Large sliver triangles enter the build as several references with tight boxes
+//! ([`presplit`]); a leaf holds each triangle once.
 
+use super::presplit;
 use super::tri4::{LANES, Ray4, Tri4};
 use crate::math::{Bounds3, Ray, Vec3, Vec4, gamma};
 use crate::shape::{PrimitiveHit, Shape, SurfaceHit};
@@ -50,7 +54,7 @@ const FLAT_MAX_PACKS: usize = 4;
 const FLAT_MAX_ANALYTIC: usize = 2;
 
 /// A primitive reference: shape index and primitive index within it (8 bytes).
-#[derive(Clone, Copy, Debug)]
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
 struct PrimRef {
     shape: u32,
     prim: u32,
@@ -305,6 +309,7 @@ impl Aggregate {
                 analytic: prims[n_tri..].iter().map(|p| p.r.shape).collect(),
             });
         } else if !prims.is_empty() {
+            prims = presplit_slivers(shapes, prims);
             let root = build(&mut prims, 0, 0);
             bounds = root.bounds();
             out.prims = &prims;
@@ -588,6 +593,32 @@ impl Aggregate {
     }
 }
 
+/// `prims` with every sliver triangle replaced by the pieces [`presplit::split_boxes`] bounds.
+fn presplit_slivers(shapes: &[Arc<Shape>], prims: Vec<BuildPrim>) -> Vec<BuildPrim> {
+    let mut areas: Vec<f32> = prims
+        .iter()
+        .filter(|p| !p.analytic)
+        .map(|p| p.bounds.surface_area())
+        .collect();
+    let min_area = presplit::min_split_area(&mut areas);
+    let mut out = Vec::with_capacity(prims.len());
+    let mut boxes = Vec::new();
+    for p in prims {
+        let Shape::Mesh(m) = &*shapes[p.r.shape as usize] else {
+            out.push(p);
+            continue;
+        };
+        boxes.clear();
+        presplit::split_boxes(m.corners(p.r.prim), min_area, &mut boxes);
+        out.extend(boxes.iter().map(|&b| BuildPrim {
+            bounds: b,
+            centroid: b.centroid(),
+            ..p
+        }));
+    }
+    out
+}
+
 /// Recursive binned-SAH build over `prims` (which it reorders); `first` is the offset of
 /// `prims` in the full array.
 fn build(prims: &mut [BuildPrim], first: usize, depth: usize) -> BuildNode {
@@ -782,16 +813,23 @@ impl Flat<'_> {
     fn leaf(&mut self, first: usize, count: usize) -> (u32, u8) {
         let start = self.packs.len();
         let mut mixed = 0;
-        for group in self.prims[first..first + count].chunks(LANES) {
+        // Pieces of one pre-split triangle that share the leaf are tested once.
+        let mut refs: Vec<PrimRef> = Vec::with_capacity(count);
+        for p in &self.prims[first..first + count] {
+            if !refs.contains(&p.r) {
+                refs.push(p.r);
+            }
+        }
+        for group in refs.chunks(LANES) {
             let mut pack = Tri4::EMPTY;
-            for (i, p) in group.iter().enumerate() {
-                if let Shape::Mesh(m) = &*self.shapes[p.r.shape as usize] {
-                    pack.set(i, &m.triangle(p.r.prim));
-                    self.refs.push(p.r);
+            for (i, &r) in group.iter().enumerate() {
+                if let Shape::Mesh(m) = &*self.shapes[r.shape as usize] {
+                    pack.set(i, &m.triangle(r.prim));
+                    self.refs.push(r);
                 } else {
                     mixed = MIXED;
                     self.refs.push(PrimRef {
-                        shape: p.r.shape,
+                        shape: r.shape,
                         prim: ANALYTIC,
                     });
                 }
@@ -899,6 +937,74 @@ mod tests {
         let b = bvh.bounds();
         for s in &shapes {
             assert!(b.contains(s.bounds().min) && b.contains(s.bounds().max));
+        }
+    }
+
+    /// A mesh of slivers (a disc as a fan of 400 long, thin triangles around its centre,
+    /// tilted to all three axes, and 400 random slivers) is pre-split: the tree holds more
+    /// references than triangles, never the same one twice in a leaf, and gives the same
+    /// closest hits as brute force, also for rays that start on the fan.
+    #[test]
+    fn presplit_slivers_match_brute_force() {
+        /// Triangles of the fan, and random slivers.
+        const N_FAN: u32 = 400;
+        let mut rng = Pcg32::new(SEED, 11);
+        let (mut p, mut idx) = (Vec::new(), Vec::new());
+        let tilt = Transform::rotate(Vec3::new(1.0, 2.0, 0.5), 37.0);
+        p.push(Vec3::ZERO);
+        for i in 0..N_FAN {
+            let phi = std::f32::consts::TAU * i as f32 / N_FAN as f32;
+            p.push(tilt.point(2.0 * Vec3::new(phi.cos(), phi.sin(), 0.0)));
+            idx.push([0, i + 1, (i + 1) % N_FAN + 1]);
+        }
+        for _ in 0..N_FAN {
+            let n = p.len() as u32;
+            let a = 4.0 * Vec3::new(rng.uniform(), rng.uniform(), rng.uniform()) - 2.0;
+            let b = 4.0 * Vec3::new(rng.uniform(), rng.uniform(), rng.uniform()) - 2.0;
+            let w = 0.02 * (Vec3::new(rng.uniform(), rng.uniform(), rng.uniform()) - 0.5);
+            p.extend([a, b, 0.5 * (a + b) + w]);
+            idx.push([n, n + 1, n + 2]);
+        }
+        let mesh = TriangleMesh::new(p, None, None, idx, Transform::IDENTITY, false, false);
+        let shapes = vec![Arc::new(Shape::Mesh(mesh.unwrap()))];
+        let bvh = Aggregate::new(&shapes);
+        let n_refs = bvh.refs.iter().filter(|r| r.prim != UNUSED).count();
+        assert!(
+            n_refs > 2 * N_FAN as usize,
+            "{n_refs} references: nothing was split"
+        );
+        let mut leaves = Vec::new();
+        for n in &bvh.nodes {
+            for i in 0..WIDTH {
+                if n.valid & (1 << i) != 0 && n.count[i] > 0 {
+                    leaves.push((n.child[i] as usize, usize::from(n.count[i] & !MIXED)));
+                }
+            }
+        }
+        for (first, count) in leaves {
+            let refs = &bvh.refs[first * LANES..(first + count) * LANES];
+            for (i, r) in refs.iter().enumerate() {
+                assert!(
+                    r.prim == UNUSED || !refs[..i].contains(r),
+                    "{r:?} twice in a leaf"
+                );
+            }
+        }
+        let hits = compare_with_brute_force(&bvh, &shapes, &mut rng);
+        assert!(hits > N_RAYS / 20, "{hits} hits");
+        // Rays from points on the fan, in random directions.
+        for k in 0..N_RAYS {
+            let r = 2.0 * rng.uniform().sqrt();
+            let phi = std::f32::consts::TAU * rng.uniform();
+            let o = tilt.point(r * Vec3::new(phi.cos(), phi.sin(), 0.0));
+            let ray = Ray::new(o, sample_uniform_sphere(rng.uniform2()));
+            let a = bvh.intersect_t(&ray, f32::INFINITY);
+            let b = brute_force(&shapes, &ray, f32::INFINITY);
+            assert_eq!(
+                a.map(|h| (h.prim, h.hit.t)),
+                b.map(|h| (h.1.prim, h.1.t)),
+                "ray {k} from the fan"
+            );
         }
     }
 

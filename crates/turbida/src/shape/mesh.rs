@@ -313,7 +313,9 @@ impl TriangleMesh {
     }
 
     #[inline]
-    fn corners(&self, i: u32) -> [Vec3; 3] {
+    /// The corners of triangle `i`.
+    #[must_use]
+    pub fn corners(&self, i: u32) -> [Vec3; 3] {
         // Written out rather than `[u32; 3]::map`, which the compiler does not always inline
         // here (it showed as its own 4 % in profiles of the Cornell box).
         let [a, b, c] = self.indices[i as usize];
