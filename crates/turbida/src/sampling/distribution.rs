@@ -13,6 +13,12 @@ pub struct PiecewiseConstant1D {
     cdf: Vec<f32>,
     /// ∫₀¹ |func(x)| dx.
     func_int: f32,
+    /// Guide table (Chen & Asau 1974, "On generating random variates from an empirical
+    /// distribution"): `guide[k]` is the cell that u = k/n falls in, where the search for
+    /// any u in [k/n, (k+1)/n) starts. It visits about two cells on average, where the
+    /// binary search over `cdf` took log₂ n unpredictable branches and as many cache lines:
+    /// sampling a 1024 × 512 environment map was 9 % of `homo_null_envmap`.
+    guide: Vec<u32>,
 }
 
 impl PiecewiseConstant1D {
@@ -35,16 +41,44 @@ impl PiecewiseConstant1D {
             acc[i + 1] = acc[i] + f64::from(func[i]) / n as f64;
         }
         let total = acc[n];
-        let cdf = if total > 0.0 {
+        let cdf: Vec<f32> = if total > 0.0 {
             acc.iter().map(|&c| (c / total) as f32).collect()
         } else {
             (0..=n).map(|i| i as f32 / n as f32).collect()
         };
+        let mut o = 0;
+        let guide = (0..n)
+            .map(|k| {
+                let u = k as f32 / n as f32;
+                while o + 1 < n && cdf[o + 1] <= u {
+                    o += 1;
+                }
+                o as u32
+            })
+            .collect();
         Self {
             func,
             cdf,
             func_int: total as f32,
+            guide,
         }
+    }
+
+    /// The cell [`Self::sample_continuous`] maps `u` to: the largest o with cdf[o] ≤ u, in
+    /// [0, n − 1] (what a binary search over the CDF gives), searched from the guide table's
+    /// entry in both directions, so that rounding of k/n cannot make the result differ.
+    #[inline]
+    fn find_cell(&self, u: f32) -> usize {
+        let n = self.size();
+        let k = ((u * n as f32) as usize).min(n - 1);
+        let mut o = self.guide[k] as usize;
+        while o > 0 && self.cdf[o] > u {
+            o -= 1;
+        }
+        while o + 1 < n && self.cdf[o + 1] <= u {
+            o += 1;
+        }
+        o
     }
 
     /// Number of cells.
@@ -68,8 +102,7 @@ impl PiecewiseConstant1D {
     #[must_use]
     pub fn sample_continuous(&self, u: f32) -> (f32, f32, usize) {
         let n = self.size();
-        // Largest o with cdf[o] <= u, in [0, n-1].
-        let o = (self.cdf.partition_point(|&c| c <= u).max(1) - 1).min(n - 1);
+        let o = self.find_cell(u);
         let width = self.cdf[o + 1] - self.cdf[o];
         let du = if width > 0.0 {
             ((u - self.cdf[o]) / width).clamp(0.0, 1.0)
@@ -213,6 +246,41 @@ mod tests {
             assert_eq!(o, (x * 7.0) as usize);
             assert!(FUNC_1D[o] > 0.0, "sampled a zero cell");
             assert!((pdf - d.pdf(x)).abs() < 1e-6);
+        }
+    }
+
+    /// The guide-table search gives the binary search's cell for every u, for tables with
+    /// zero cells, a spike that takes most of the probability, and long runs of tiny cells.
+    #[test]
+    fn guide_table_search_equals_binary_search() {
+        let mut rng = Pcg32::new(SEED, 9);
+        let mut spike = vec![1e-6f32; 1000];
+        spike[500] = 1e4;
+        let tables = [
+            FUNC_1D.to_vec(),
+            vec![0.0, 0.0, 3.0, 0.0, 0.0],
+            spike,
+            (0..777)
+                .map(|i| ((i as f32) * 0.1).sin().abs().powi(8))
+                .collect(),
+            vec![1.0],
+        ];
+        for f in &tables {
+            let d = PiecewiseConstant1D::new(f);
+            let n = d.size();
+            let binary = |u: f32| (d.cdf.partition_point(|&c| c <= u).max(1) - 1).min(n - 1);
+            // Each CDF value and its f32 neighbours (the CDF is ≥ 0; `next_up` needs 1.86).
+            let near = |c: f32, k: i32| f32::from_bits(c.to_bits().saturating_add_signed(k));
+            let edges = d.cdf.iter().flat_map(|&c| [c, near(c, -1), near(c, 1)]);
+            let grid = (0..=4 * n).map(|k| k as f32 / (4 * n) as f32);
+            let random = (0..20_000).map(|_| rng.uniform());
+            for u in edges
+                .chain(grid)
+                .chain(random)
+                .filter(|u| (0.0..1.0).contains(u))
+            {
+                assert_eq!(d.find_cell(u), binary(u), "u = {u}, n = {n}");
+            }
         }
     }
 
