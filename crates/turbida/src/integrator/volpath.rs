@@ -556,6 +556,16 @@ fn shadow_contribution(
                 // MSE by 15 % in homogeneous_box, 31 % in hg_sphere_sun and 32 % in
                 // chromatic_medium.
                 t_ray *= (-(sigma_t * t_end)).exp();
+                // Roulette before the queries past the boundary, as ratio tracking plays it
+                // at its collisions below.
+                if hit.is_some()
+                    && (t_ray / (r_l + r_u).average()).max_component() < SHADOW_RR_THRESHOLD
+                {
+                    if rng.uniform() < 0.75 {
+                        return SampledSpectrum::ZERO;
+                    }
+                    t_ray /= 0.25;
+                }
             } else {
                 let u = rng.uniform();
                 let t_maj = sample_t_maj_with(
