@@ -10,7 +10,9 @@
 use super::{LightLiSample, LightSampleContext, check_transform};
 use crate::math::{INV_PI, Mat3, PI, Transform, Vec2, Vec3, floor};
 use crate::sampling::PiecewiseConstant2D;
-use crate::spectrum::{RgbKind, SampledSpectrum, SampledWavelengths, Spectrum};
+use crate::spectrum::{
+    RgbKind, SampledSpectrum, SampledWavelengths, Spectrum, sigmoid_polynomial4,
+};
 
 /// Mitsuba's lat-long coordinates of a unit direction (see the module docs).
 #[must_use]
@@ -196,13 +198,7 @@ impl EnvMap {
             if w > 0.0 {
                 let t = self.texels[i];
                 s += w * t.scale;
-                unit += Spectrum::Rgb {
-                    scale: 1.0,
-                    coeffs: t.coeffs,
-                    illuminant: false,
-                }
-                .sample(wl)
-                    * w;
+                unit += SampledSpectrum(sigmoid_polynomial4(t.coeffs, wl.lambda)) * w;
             }
         }
         if unit.is_zero() {

@@ -18,7 +18,9 @@ pub use colour::{
     SRGB_TO_XYZ, XYZ_TO_SRGB, cie_xyz_bar, d65_normalised, d65_normalised_max, linear_srgb_to_xyz,
     srgb_eotf, srgb_oetf, to_xyz, xyz_to_linear_srgb,
 };
-pub use rgb2spec::{RgbToSpectrumTable, sigmoid, sigmoid_polynomial, sigmoid_polynomial_max};
+pub use rgb2spec::{
+    RgbToSpectrumTable, sigmoid, sigmoid_polynomial, sigmoid_polynomial_max, sigmoid_polynomial4,
+};
 pub use sampled::{N_SPECTRUM_SAMPLES, SampledSpectrum};
 pub use wavelengths::{SampledWavelengths, sample_visible_wavelengths, visible_wavelengths_pdf};
 
@@ -221,8 +223,8 @@ impl Spectrum {
                 coeffs,
                 illuminant: false,
             } => {
-                for (v, &l) in v.iter_mut().zip(&wl.lambda) {
-                    *v = scale * sigmoid_polynomial(*coeffs, l);
+                for (v, s) in v.iter_mut().zip(sigmoid_polynomial4(*coeffs, wl.lambda)) {
+                    *v = scale * s;
                 }
             }
             // An emitter's RGB (lights are sampled at every vertex): the four sigmoids as one
@@ -232,8 +234,8 @@ impl Spectrum {
                 coeffs,
                 illuminant: true,
             } => {
-                for (v, &l) in v.iter_mut().zip(&wl.lambda) {
-                    *v = scale * sigmoid_polynomial(*coeffs, l);
+                for (v, s) in v.iter_mut().zip(sigmoid_polynomial4(*coeffs, wl.lambda)) {
+                    *v = scale * s;
                 }
                 for (v, d) in v.iter_mut().zip(wl.d65().0) {
                     *v *= d;

@@ -32,6 +32,24 @@ pub fn sigmoid_polynomial(coeffs: [f32; 3], lambda: f32) -> f32 {
     ))
 }
 
+/// [`sigmoid_polynomial`] at four wavelengths at once, with the same bits in every lane: the
+/// same f32 and f64 operations, as SSE vectors (`sqrt` and division are correctly rounded
+/// either way). Four scalar square roots and divisions per spectrum were most of the
+/// environment map's lookup, which blends four texel spectra per direction.
+#[must_use]
+#[inline]
+pub fn sigmoid_polynomial4(coeffs: [f32; 3], lambda: [f32; 4]) -> [f32; 4] {
+    use glam::{DVec4, Vec4};
+    let l = Vec4::from_array(lambda);
+    let a = Vec4::splat(coeffs[0]) * l + Vec4::splat(coeffs[1]);
+    let x = (a.as_dvec4() * l.as_dvec4() + DVec4::splat(f64::from(coeffs[2]))).as_vec4();
+    // `f32::clamp` keeps a NaN; so do these (NaN compares false, and `max`/`min` here
+    // return their first operand then, unlike SSE's minps/maxps).
+    let x = Vec4::select(x.cmplt(Vec4::splat(-1e18)), Vec4::splat(-1e18), x);
+    let x = Vec4::select(x.cmpgt(Vec4::splat(1e18)), Vec4::splat(1e18), x);
+    (Vec4::splat(0.5) + x / (Vec4::splat(2.0) * (Vec4::ONE + x * x).sqrt())).to_array()
+}
+
 /// `a·b + c` rounded once to f32, as `f32::mul_add`, but inline: without the `fma` target
 /// feature (not in the default x86-64 target) `mul_add` is a call into a software or
 /// run-time-dispatched `fmaf`, which showed as ~2 % of a Cornell-box profile. The f64

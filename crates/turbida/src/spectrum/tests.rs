@@ -377,6 +377,46 @@ fn extinction_rgb_is_bounded_like_mitsuba_homogeneous() {
     assert_eq!(u, Spectrum::from_rgb([10.0, 2.0, 10.0], RgbKind::Unbounded));
 }
 
+/// The four-lane sigmoid gives the scalar one's bits in every lane: random coefficients of
+/// every magnitude the fits produce, the infinite grey fits, a NaN, at random wavelengths.
+#[test]
+fn sigmoid_polynomial4_equals_the_scalar_bit_for_bit() {
+    const N_CASES: usize = 20_000;
+    let mut rng = Pcg32::new(23, 0);
+    let mut cases = vec![
+        [0.0, 0.0, f32::INFINITY],
+        [0.0, 0.0, f32::NEG_INFINITY],
+        [0.0, 0.0, f32::NAN],
+        [-0.0, 0.0, 0.3],
+    ];
+    // The table's fits (unsaturated sigmoids: |x| of a few units over the visible range).
+    for _ in 0..N_CASES / 4 {
+        let rgb = [rng.uniform(), rng.uniform(), rng.uniform()];
+        if let Spectrum::Rgb { coeffs, .. } = Spectrum::from_rgb(rgb, RgbKind::Albedo) {
+            cases.push(coeffs);
+        }
+    }
+    for _ in 0..N_CASES {
+        let c0 = (rng.uniform() - 0.5) * 2e-3;
+        let c1 = (rng.uniform() - 0.5) * 2.0;
+        let c2 = (rng.uniform() - 0.5) * 400.0;
+        cases.push([c0, c1, c2]);
+    }
+    for c in cases {
+        let l = [0; 4].map(|_| 360.0 + 470.0 * rng.uniform());
+        let v = sigmoid_polynomial4(c, l);
+        for k in 0..4 {
+            let s = sigmoid_polynomial(c, l[k]);
+            assert!(
+                v[k].to_bits() == s.to_bits() || (v[k].is_nan() && s.is_nan()),
+                "{c:?} at {} nm: {} vs {s}",
+                l[k],
+                v[k]
+            );
+        }
+    }
+}
+
 /// `sample` (with its fast paths: grey sigmoids, vector loops, the illuminant's D65 factor
 /// applied after the sigmoids) gives `eval`'s bits at every wavelength, for every RGB kind,
 /// grey and coloured, and for the other variants.
