@@ -53,7 +53,7 @@ fn check_majorants(name: &str, m: &Medium, lo: f32, hi: f32, t_max: f32) -> usiz
     for _ in 0..N_RAYS {
         let ray = random_ray(&mut rng, lo, hi);
         let mut prev_end = 0.0_f32;
-        let mut check_gap = |rng: &mut Pcg32, t0: f32, t1: f32| {
+        let check_gap = |rng: &mut Pcg32, t0: f32, t1: f32| {
             for _ in 0..N_POINTS_PER_SEGMENT {
                 let t = t0 + rng.uniform() * (t1.min(1e3) - t0);
                 let sigma_t = m.sample_point(ray.at(t), &wl()).sigma_t();
