@@ -78,6 +78,10 @@ pub fn volpath_li(
         // ---- Transport through the current medium up to the next surface --------------------
         if let Some(mi) = medium {
             let inst = &scene.media[mi as usize];
+            if !inst.medium.has_null_collisions() {
+                // The first collision ends the flight: the query need not look past it.
+                surface.lookahead = 1.0;
+            }
             let mut scattered: Option<Ray> = None;
             let mut terminated = false;
             let u0 = sampler.get_1d();
@@ -460,7 +464,10 @@ fn sample_ld_surface(
 }
 
 /// How far ahead of a tentative collision the scene is queried: one query covers the next
-/// few collisions of a null-collision chain instead of one query each.
+/// few collisions of a null-collision chain instead of one query each. Where every
+/// collision is real (a homogeneous medium), the query stops at the collision instead: a
+/// shorter ray visits fewer BVH nodes (homo_null_envmap 407 → 399 M instructions, 32²,
+/// 15 spp; the same hits, so the same image).
 const SURFACE_LOOKAHEAD: f32 = 2.0;
 
 /// The first surface along a flight's ray, queried lazily: up to a tentative collision
@@ -471,6 +478,8 @@ struct LazySurface<'a> {
     aggregate: &'a Aggregate,
     ray: Ray,
     t_max: f32,
+    /// Query bound over the collision distance ([`SURFACE_LOOKAHEAD`] or 1).
+    lookahead: f32,
     /// No surface before this distance.
     clear: f32,
     /// The closest hit, once a query found it.
@@ -483,6 +492,7 @@ impl<'a> LazySurface<'a> {
             aggregate,
             ray,
             t_max,
+            lookahead: SURFACE_LOOKAHEAD,
             clear: 0.0,
             hit: None,
         }
@@ -496,7 +506,7 @@ impl<'a> LazySurface<'a> {
         if t <= self.clear || self.clear >= self.t_max {
             return None;
         }
-        let bound = (t * SURFACE_LOOKAHEAD).min(self.t_max);
+        let bound = (t * self.lookahead).min(self.t_max);
         self.hit = self.aggregate.intersect_t(&self.ray, bound);
         self.clear = bound;
         self.hit.as_ref().map(ClosestHit::t).filter(|&ts| ts < t)

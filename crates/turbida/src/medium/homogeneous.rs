@@ -136,6 +136,11 @@ impl HomogeneousMedium {
             }
         }
     }
+    /// Whether the majorant carries a null density (`with_null_density` > 0).
+    #[must_use]
+    pub fn has_null_density(&self) -> bool {
+        self.sigma_n > 0.0
+    }
     /// σt = σa + σs at the path's wavelengths (the majorant's, without the null density).
     #[must_use]
     pub fn sigma_t(&self, wl: &SampledWavelengths) -> SampledSpectrum {

@@ -191,6 +191,16 @@ impl Medium {
             Self::Procedural(m) => m.is_emissive(),
         }
     }
+    /// Whether a tentative collision can be a null one: false for a homogeneous medium
+    /// without a null density, whose majorant is σt itself (at every wavelength, so the
+    /// hero wavelength's collision is always real).
+    #[must_use]
+    pub fn has_null_collisions(&self) -> bool {
+        match self {
+            Self::Homogeneous(m) => m.has_null_density(),
+            Self::Grid(_) | Self::Procedural(_) => true,
+        }
+    }
     /// σt where it is the same everywhere (a homogeneous medium), so that transmittance has
     /// the closed form exp(−σt·d); `None` for heterogeneous media.
     #[must_use]

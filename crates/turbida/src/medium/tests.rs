@@ -495,6 +495,39 @@ fn emission_follows_pbrt_and_is_reported() {
     );
 }
 
+/// Only a homogeneous medium without a null density has no null collisions (the volume
+/// path tracer then bounds its surface query by the first collision): its majorant is σt at
+/// every wavelength.
+#[test]
+fn null_collisions_only_where_the_majorant_exceeds_sigma_t() {
+    const N_FLIGHTS: usize = 2_000;
+    let h = HomogeneousMedium::from_sigma_t_albedo(
+        Spectrum::from_rgb([1.0, 3.0, 0.5], crate::spectrum::RgbKind::Unbounded),
+        Spectrum::Constant(0.8),
+        2.0,
+    )
+    .unwrap();
+    let plain = Medium::Homogeneous(h.clone());
+    assert!(!plain.has_null_collisions());
+    assert!(Medium::Homogeneous(h.with_null_density(0.5).unwrap()).has_null_collisions());
+    assert!(noise(NoiseBasis::Perlin).has_null_collisions());
+    let mut rng = Pcg32::new(SEED, 21);
+    for _ in 0..N_FLIGHTS {
+        let w = crate::spectrum::SampledWavelengths::sample_visible(rng.uniform());
+        let ray = random_ray(&mut rng, -1.0, 1.0);
+        for seg in plain.majorants(&ray, 10.0, &w) {
+            let p = ray.at(0.5 * (seg.t_min + seg.t_max.min(10.0)));
+            let sigma_t = plain.sample_point(p, &w).sigma_t();
+            // Equal up to the rounding of σt·|d| (|d| = 1 ± 1 ulp).
+            let (st, sm) = (sigma_t[0], seg.sigma_maj[0]);
+            assert!(
+                (st - sm).abs() <= 1e-5 * sm,
+                "σt {st} < σ_maj {sm}: null collisions"
+            );
+        }
+    }
+}
+
 #[test]
 fn fire_is_red_not_blue() {
     let e = Emission::temperature(
