@@ -10,7 +10,7 @@
 //! slivers: the median triangle's box has 22 times its area (a sphere mesh's: 8), and a ray
 //! starting on it tested 47 triangles in 15 wide nodes. Pre-splitting cut the instructions of
 //! `homo_null_envmap` by 14 % (521 → 449 M, 32², 15 spp) and `homo_obj_inside_medium` by
-//! 11 % (514 → 459 M), with bit-identical images.
+//! 11 % (514 → 455 M), with bit-identical images.
 
 use arrayvec::ArrayVec;
 
@@ -32,6 +32,10 @@ pub const MAX_DEPTH: u32 = 3;
 
 /// A convex polygon: a triangle clipped by at most [`MAX_DEPTH`] planes, one corner more each.
 type Polygon = ArrayVec<Vec3, 8>;
+const _: () = assert!(
+    3 + MAX_DEPTH as usize <= 8,
+    "a clipped piece must fit a Polygon"
+);
 
 /// The boxes of the pieces of triangle `p`, appended to `out`: one box (the triangle's own)
 /// for a triangle its box fits well or that is small (box area at most `min_area`), up to

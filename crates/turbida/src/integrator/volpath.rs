@@ -41,6 +41,26 @@ pub fn medium_after(info: &ShapeInfo, current: Option<u32>, d: Vec3, ng: Vec3) -
 /// Below this estimated transmittance, shadow rays play Russian roulette (pbrt-v4).
 const SHADOW_RR_THRESHOLD: f32 = 0.05;
 
+/// Russian roulette on a shadow ray's transmittance `t_ray` (pbrt-v4): where its
+/// MIS-normalised value T/avg(r_l + r_u) is below [`SHADOW_RR_THRESHOLD`] everywhere, the ray
+/// survives with probability ¼ and weight 4, else it scores 0.
+fn shadow_roulette(
+    t_ray: SampledSpectrum,
+    r_l: SampledSpectrum,
+    r_u: SampledSpectrum,
+    rng: &mut Pcg32,
+) -> SampledSpectrum {
+    if (t_ray / (r_l + r_u).average()).max_component() < SHADOW_RR_THRESHOLD {
+        if rng.uniform() < 0.75 {
+            SampledSpectrum::ZERO
+        } else {
+            t_ray / 0.25
+        }
+    } else {
+        t_ray
+    }
+}
+
 /// Radiance along a camera ray with the null-scattering volumetric path tracer.
 pub fn volpath_li(
     scene: &Scene,
@@ -466,7 +486,7 @@ fn sample_ld_surface(
 /// How far ahead of a tentative collision the scene is queried: one query covers the next
 /// few collisions of a null-collision chain instead of one query each. Where every
 /// collision is real (a homogeneous medium), the query stops at the collision instead: a
-/// shorter ray visits fewer BVH nodes (homo_null_envmap 407 → 399 M instructions, 32²,
+/// shorter ray visits fewer BVH nodes (homo_null_envmap 407 → 400 M instructions, 32²,
 /// 15 spp; the same hits, so the same image).
 const SURFACE_LOOKAHEAD: f32 = 2.0;
 
@@ -568,13 +588,8 @@ fn shadow_contribution(
                 t_ray *= (-(sigma_t * t_end)).exp();
                 // Roulette before the queries past the boundary, as ratio tracking plays it
                 // at its collisions below.
-                if hit.is_some()
-                    && (t_ray / (r_l + r_u).average()).max_component() < SHADOW_RR_THRESHOLD
-                {
-                    if rng.uniform() < 0.75 {
-                        return SampledSpectrum::ZERO;
-                    }
-                    t_ray /= 0.25;
+                if hit.is_some() {
+                    t_ray = shadow_roulette(t_ray, r_l, r_u, rng);
                 }
             } else {
                 let u = rng.uniform();
@@ -592,15 +607,7 @@ fn shadow_contribution(
                         t_ray *= t_maj * sigma_n / pdf;
                         r_l *= t_maj * sigma_maj / pdf;
                         r_u *= t_maj * sigma_n / pdf;
-                        // Russian roulette on low transmittance.
-                        let tr = t_ray / (r_l + r_u).average();
-                        if tr.max_component() < SHADOW_RR_THRESHOLD {
-                            if rng.uniform() < 0.75 {
-                                t_ray = SampledSpectrum::ZERO;
-                            } else {
-                                t_ray /= 0.25;
-                            }
-                        }
+                        t_ray = shadow_roulette(t_ray, r_l, r_u, rng);
                         if t_ray.is_zero() {
                             ControlFlow::Break(())
                         } else {
