@@ -785,3 +785,30 @@ fn an_unknown_light_sampler_is_an_error_that_lists_the_choices() {
         "{err}"
     );
 }
+
+/// The statistics the image-average checks rest on: normal tail probabilities (Abramowitz &
+/// Stegun table 26.1) and Student's t critical values (their table 26.10), and the K = 16
+/// bound equivalent to 3σ.
+#[test]
+fn normal_and_student_t_tails() {
+    for (k, p) in [
+        (1.0, 0.317_310_5),
+        (2.0, 0.045_500_26),
+        (3.0, 0.002_699_796),
+    ] {
+        let got = common::normal_two_sided_p(k);
+        assert!(
+            (got / p - 1.0).abs() < 1e-6,
+            "P(|Z| > {k}) = {got}, want {p}"
+        );
+    }
+    for (alpha, dof, t) in [(0.05, 15.0, 2.131), (0.01, 15.0, 2.947), (0.01, 5.0, 4.032)] {
+        let got = common::student_t_critical(alpha, dof);
+        assert!(
+            (got - t).abs() < 1e-3,
+            "t({dof}) at {alpha}: {got}, want {t}"
+        );
+    }
+    let t = common::student_t_critical(common::normal_two_sided_p(K_SIGMA), K as f64 - 1.0);
+    assert!((t - 3.586).abs() < 1e-3, "{K_SIGMA}σ with K = {K}: t = {t}");
+}

@@ -1,11 +1,16 @@
 //! The wavelengths a camera path carries: a hero wavelength plus three rotations of it in
 //! primary sample space (Wilkie et al. 2014, "Hero Wavelength Spectral Sampling"), each warped
-//! by the visible-importance density of pbrt-v4 / Mitsuba 3 so that the tails of 360–830 nm,
-//! where the CIE curves are tiny, get few samples.
+//! by a density matched to the output's three colour-matching functions (not to luminance
+//! alone, as pbrt-v4 and Mitsuba 3 do), so that the tails of 360–830 nm, where the curves are
+//! tiny, get few samples and the colour noise is low.
 
+use super::cie::{CIE_X, CIE_Y, CIE_Z, N_CIE};
+use super::colour::XYZ_TO_SRGB;
 use super::colour::d65_normalised;
 use super::sampled::{N_SPECTRUM_SAMPLES, SampledSpectrum};
 use crate::conventions::{LAMBDA_MAX, LAMBDA_MIN};
+use crate::sampling::PiecewiseConstant1D;
+use std::sync::LazyLock;
 
 /// The 4 wavelengths (nm) of a path and the pdf each was sampled with (1/nm).
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -21,35 +26,91 @@ pub struct SampledWavelengths {
     d65: [f32; N_SPECTRUM_SAMPLES],
 }
 
-/// Density of the visible-importance wavelength distribution at `lambda` (pbrt-v4
-/// `VisibleWavelengthsPDF`): ∝ 1/cosh²(0.0072(λ − 538)) on [360, 830] nm.
+/// Half-width (nm) of the box that smooths the density's curve (see [`wavelength_density`]).
+/// Wider boxes give a flatter density, which the four rotated wavelengths stratify better;
+/// over 5, 10 and 20 nm the MSE fell at each step in `homo_null_envmap`,
+/// `homo_spectral_sigmat` and `homo_dielectric_envmap` (64², 64 spp, 6 seeds), by 1–5 %.
+const SMOOTH_HALF_WIDTH: usize = 20;
+
+/// Floor of the density relative to its maximum: every wavelength of 360–830 nm keeps a
+/// positive density (an unbiased estimate of any spectrum's colour), the far tails a small
+/// one.
+const DENSITY_FLOOR: f64 = 1e-3;
+
+/// The wavelength density as 1 nm cells over 360–830 nm (cell `c` is [360 + c, 361 + c]).
+///
+/// Why this shape: a camera sample estimates the three linear-sRGB values
+/// I_k = ∫ c̄_k(λ) L(λ) dλ, with c̄_k = (`XYZ_TO_SRGB` · (x̄, ȳ, z̄))_k the colour-matching
+/// functions of the output's primaries, by c̄_k(λ) L(λ)/p(λ). For a flat L the density that
+/// minimises Σ_k Var is p ∝ ‖c̄(λ)‖₂ = √(Σ_k c̄_k²) (Lagrange: ∂/∂p of Σ_k ∫ c̄_k² L²/p + μ∫p).
+/// The luminance-shaped density of pbrt-v4 and Mitsuba 3 (∝ 1/cosh²(0.0072(λ − 538)), for
+/// ȳ alone) puts too few samples where r̄ and b̄ are large against ȳ, around 450 and 610 nm
+/// (and at b̄'s negative lobe), which shows as colour noise. This curve is smoothed by a box
+/// of ±[`SMOOTH_HALF_WIDTH`] nm and floored at [`DENSITY_FLOOR`] of its peak.
+///
+/// Measured against the luminance-shaped density (MSE against the references, 64², 64 spp,
+/// 4–6 seeds; the paths are otherwise the same): homogeneous_box −46 %, chromatic_medium
+/// −30 %, hetero_cloud −21 %, hg_sphere_sun −18 %, homo_spectral_sigmat −20 %,
+/// homo_dielectric_envmap −15 %, homo_null_envmap −13 %.
+fn wavelength_density() -> &'static PiecewiseConstant1D {
+    static DENSITY: LazyLock<PiecewiseConstant1D> = LazyLock::new(|| {
+        // ‖c̄‖₂ at the CIE table's nodes (360, 361, …, 830 nm).
+        let norm: Vec<f64> = (0..N_CIE)
+            .map(|i| {
+                let xyz = [CIE_X[i], CIE_Y[i], CIE_Z[i]].map(f64::from);
+                XYZ_TO_SRGB
+                    .iter()
+                    .map(|row| {
+                        let c: f64 = row.iter().zip(xyz).map(|(&m, v)| f64::from(m) * v).sum();
+                        c * c
+                    })
+                    .sum::<f64>()
+                    .sqrt()
+            })
+            .collect();
+        let cells: Vec<f64> = (0..N_CIE - 1)
+            .map(|c| {
+                // The nodes within the half-width of the cell's two ends.
+                let lo = c.saturating_sub(SMOOTH_HALF_WIDTH);
+                let hi = (c + 1 + SMOOTH_HALF_WIDTH).min(N_CIE - 1);
+                norm[lo..=hi].iter().sum::<f64>() / (hi - lo + 1) as f64
+            })
+            .collect();
+        let peak = cells.iter().copied().fold(0.0, f64::max);
+        let cells: Vec<f32> = cells
+            .iter()
+            .map(|&v| v.max(DENSITY_FLOOR * peak) as f32)
+            .collect();
+        PiecewiseConstant1D::new(&cells)
+    });
+    &DENSITY
+}
+
+/// Width of the sampled range, 360–830 nm.
+const SPAN: f32 = LAMBDA_MAX - LAMBDA_MIN;
+
+/// Density (1/nm) of the camera paths' wavelengths at `lambda` (see [`wavelength_density`]);
+/// 0 outside 360–830 nm.
 #[must_use]
 pub fn visible_wavelengths_pdf(lambda: f32) -> f32 {
     if !(LAMBDA_MIN..=LAMBDA_MAX).contains(&lambda) {
         return 0.0;
     }
-    let c = (0.0072 * (lambda - 538.0)).cosh();
-    VISIBLE_PDF_PEAK / (c * c)
+    wavelength_density().pdf((lambda - LAMBDA_MIN) / SPAN) / SPAN
 }
 
-/// The maximum of [`visible_wavelengths_pdf`], at 538 nm (1/nm).
-const VISIBLE_PDF_PEAK: f32 = 0.003_939_804_2;
+/// The wavelength (nm) at CDF value `u` of [`visible_wavelengths_pdf`], and its density.
+#[must_use]
+#[inline]
+pub fn sample_visible_wavelength(u: f32) -> (f32, f32) {
+    let (x, pdf, _) = wavelength_density().sample_continuous(u);
+    ((LAMBDA_MIN + x * SPAN).min(LAMBDA_MAX), pdf / SPAN)
+}
 
-/// Inverse CDF of [`visible_wavelengths_pdf`] (pbrt-v4 `SampleVisibleWavelengths`).
+/// The wavelength (nm) at CDF value `u` of [`visible_wavelengths_pdf`].
 #[must_use]
 pub fn sample_visible_wavelengths(u: f32) -> f32 {
-    visible_inverse_cdf(u).0
-}
-
-/// λ = 538 − 138.888889·atanh(z) with z = 0.85691062 − 1.82750197·u, and z itself.
-///
-/// atanh z = ½·ln((1 + z)/(1 − z)): `f32::atanh` is a call into `log1pf`, which was 4.6 % of
-/// a cloud render's time at four per camera sample; `logf` is about three times cheaper and
-/// as accurate here (|z| ≤ 0.971).
-#[inline]
-fn visible_inverse_cdf(u: f32) -> (f32, f32) {
-    let z = 0.856_910_62 - 1.827_501_97 * u;
-    (538.0 - 69.444_444 * ((1.0 + z) / (1.0 - z)).ln(), z)
+    sample_visible_wavelength(u).0
 }
 
 impl SampledWavelengths {
@@ -63,17 +124,7 @@ impl SampledWavelengths {
             if up >= 1.0 {
                 up -= 1.0;
             }
-            // λ = 538 − 138.888889·atanh(z), and 0.0072·138.888889 = 1, so the pdf's
-            // 1/cosh²(0.0072(λ − 538)) is 1/cosh²(atanh z) = 1 − z²: no cosh per wavelength
-            // (four cosh were 2 % of a cloud render). A clamped end keeps the pdf there.
-            let (l, z) = visible_inverse_cdf(up);
-            if (LAMBDA_MIN..=LAMBDA_MAX).contains(&l) {
-                lambda[i] = l;
-                pdf[i] = VISIBLE_PDF_PEAK * (1.0 - z * z);
-            } else {
-                lambda[i] = l.clamp(LAMBDA_MIN, LAMBDA_MAX);
-                pdf[i] = visible_wavelengths_pdf(lambda[i]);
-            }
+            (lambda[i], pdf[i]) = sample_visible_wavelength(up);
         }
         Self::with_pdf(lambda, pdf)
     }
@@ -147,37 +198,124 @@ mod tests {
         }
     }
 
-    /// `sample_visible` returns pbrt-v4's inverse CDF 538 − 138.888889·atanh(z) (with `f32::atanh`)
-    /// at the four rotations of u, and the pdf it computes from its inverse-CDF argument equals
-    /// [`visible_wavelengths_pdf`] at the wavelength it returns.
+    /// `sample_visible` returns [`sample_visible_wavelength`] at the four rotations of u,
+    /// and the pdf it carries is [`visible_wavelengths_pdf`] of the wavelength it returns.
     #[test]
     fn sampled_pdf_equals_the_pdf_of_the_wavelength() {
         /// Points of u in [0, 1).
         const N_U: usize = 10_000;
-        /// Relative tolerance (f32 rounding of atanh and cosh).
-        const REL_TOL: f32 = 2e-5;
-        /// Wavelength tolerance in nm (f32 rounding of atanh against ln).
-        const NM_TOL: f32 = 1e-3;
+        /// Distance (nm) from a cell boundary within which λ may round into the other cell.
+        const EDGE_NM: f32 = 1e-3;
         for k in 0..N_U {
             let u = k as f32 / N_U as f32;
             let wl = SampledWavelengths::sample_visible(u);
             for i in 0..N_SPECTRUM_SAMPLES {
                 let up = (u + i as f32 / N_SPECTRUM_SAMPLES as f32) % 1.0;
-                let atanh = 538.0 - 138.888_889 * (0.856_910_62 - 1.827_501_97 * up).atanh();
-                let l = atanh.clamp(LAMBDA_MIN, LAMBDA_MAX);
+                let (l, p) = sample_visible_wavelength(up);
+                assert_eq!((wl.lambda[i], wl.pdf[i]), (l, p));
+                let want = visible_wavelengths_pdf(l);
+                let edge = (l - l.round()).abs() < EDGE_NM;
+                let neighbours =
+                    [l - 2.0 * EDGE_NM, l + 2.0 * EDGE_NM].map(visible_wavelengths_pdf);
                 assert!(
-                    (wl.lambda[i] - l).abs() <= NM_TOL,
-                    "{} vs {l}",
-                    wl.lambda[i]
-                );
-                let want = visible_wavelengths_pdf(wl.lambda[i]);
-                assert!(
-                    (wl.pdf[i] - want).abs() <= REL_TOL * want,
-                    "λ {} pdf {} vs {want}",
-                    wl.lambda[i],
-                    wl.pdf[i]
+                    p == want || (edge && neighbours.contains(&p)),
+                    "λ {l} pdf {p} vs {want}"
                 );
             }
+        }
+    }
+
+    /// χ² goodness of fit of [`sample_visible_wavelengths`] against the density.
+    #[test]
+    fn visible_sampling_matches_its_pdf_chi2() {
+        use crate::sampling::chi2::{chi2_upper_tail, pooled_chi2};
+        /// Samples.
+        const N: usize = 500_000;
+        /// Bins of 5 nm.
+        const BIN_NM: usize = 5;
+        /// Significance level.
+        const ALPHA: f64 = 0.01;
+        const SEED: u64 = 11;
+        let bins = (LAMBDA_MAX - LAMBDA_MIN) as usize / BIN_NM;
+        let mut observed = vec![0.0f64; bins];
+        let mut rng = crate::sampling::Pcg32::new(SEED, 0);
+        for _ in 0..N {
+            let l = sample_visible_wavelengths(rng.uniform());
+            let b = ((l - LAMBDA_MIN) as usize / BIN_NM).min(bins - 1);
+            observed[b] += 1.0;
+        }
+        // The density is constant on 1 nm cells: each bin's mass is the sum of its cells'.
+        let expected: Vec<f64> = (0..bins)
+            .map(|b| {
+                (0..BIN_NM)
+                    .map(|c| {
+                        let l = LAMBDA_MIN + (b * BIN_NM + c) as f32 + 0.5;
+                        f64::from(visible_wavelengths_pdf(l))
+                    })
+                    .sum::<f64>()
+                    * N as f64
+            })
+            .collect();
+        let (chi2, dof) = pooled_chi2(&observed, &expected);
+        let p = chi2_upper_tail(chi2, dof);
+        assert!(p > ALPHA, "χ² = {chi2} ({dof} dof), p = {p}");
+    }
+
+    /// The reason for the density: a camera sample's four wavelengths estimate the linear
+    /// sRGB of a spectrum with under half the variance of the luminance-shaped density of
+    /// pbrt-v4 and Mitsuba 3 (its inverse CDF is written out here), for white (D65) and for
+    /// a red and a blue reflectance under D65 (ratios 0.09, 0.35 and 0.05 when written).
+    /// The variance is over the hero's u, by the midpoint rule.
+    #[test]
+    fn colour_noise_is_below_the_luminance_shaped_density() {
+        /// Points of the hero's u in [0, 1/4) (the rotations cover the rest).
+        const N_U: usize = 20_000;
+        /// Largest allowed ratio of the variances (ours / luminance-shaped).
+        const MAX_RATIO: f64 = 0.5;
+        let luminance_shaped = |u: f32| {
+            let z = 0.856_910_62 - 1.827_501_97 * u;
+            let l = (538.0 - 138.888_89 * z.atanh()).clamp(LAMBDA_MIN, LAMBDA_MAX);
+            let c = (0.0072 * (l - 538.0)).cosh();
+            (l, 0.003_939_804_2 / (c * c))
+        };
+        let sigmoid = |x: f32| 1.0 / (1.0 + (-x).exp());
+        let spectra: [(&str, &dyn Fn(f32) -> f32); 3] = [
+            ("white", &|l| d65_normalised(l)),
+            ("red", &|l| {
+                d65_normalised(l) * (0.2 + 0.8 * sigmoid((l - 590.0) / 15.0))
+            }),
+            ("blue", &|l| {
+                d65_normalised(l) * (0.2 + 0.8 * sigmoid((500.0 - l) / 15.0))
+            }),
+        ];
+        let m = crate::spectrum::XYZ_TO_SRGB;
+        for (name, spectrum) in spectra {
+            let variance = |sample: &dyn Fn(f32) -> (f32, f32)| {
+                let (mut s1, mut s2) = ([0.0f64; 3], [0.0f64; 3]);
+                for k in 0..N_U {
+                    let u = (k as f32 + 0.5) / (N_U * N_SPECTRUM_SAMPLES) as f32;
+                    let mut rgb = [0.0f64; 3];
+                    for i in 0..N_SPECTRUM_SAMPLES {
+                        let (l, p) = sample(u + i as f32 / N_SPECTRUM_SAMPLES as f32);
+                        let xyz = crate::spectrum::cie_xyz_bar(l) * (spectrum(l) / p);
+                        for (c, row) in rgb.iter_mut().zip(m) {
+                            *c += f64::from(row[0] * xyz.x + row[1] * xyz.y + row[2] * xyz.z)
+                                / N_SPECTRUM_SAMPLES as f64;
+                        }
+                    }
+                    for c in 0..3 {
+                        s1[c] += rgb[c] / N_U as f64;
+                        s2[c] += rgb[c] * rgb[c] / N_U as f64;
+                    }
+                }
+                (0..3).map(|c| s2[c] - s1[c] * s1[c]).sum::<f64>()
+            };
+            let ours = variance(&sample_visible_wavelength);
+            let theirs = variance(&luminance_shaped);
+            assert!(
+                ours < MAX_RATIO * theirs,
+                "{name}: variance {ours:.4e} vs {theirs:.4e} with the luminance-shaped density"
+            );
         }
     }
 

@@ -335,18 +335,32 @@ impl SeedStats {
         report
     }
 
+    /// The bound, in estimated standard errors, that an unbiased image average exceeds as
+    /// rarely as a normal variable exceeds `k_sigma` σ: the standard error comes from the
+    /// spread of only `K` image averages, so the statistic is Student's t with K − 1 degrees
+    /// of freedom. With K = 16, |t| > 3 happens in 0.9 % of unbiased checks, not the 0.27 %
+    /// that "3σ" promises (a change of the random streams then failed 2 of the suite's
+    /// checks at |t| = 3.1 and 3.3, both passing at three other first seeds); the
+    /// equivalent bound is 3.586.
+    #[must_use]
+    pub fn t_bound(&self, k_sigma: f64) -> f64 {
+        student_t_critical(normal_two_sided_p(k_sigma), self.k as f64 - 1.0)
+    }
+
     /// Check the image average against `expected` per channel within `k_sigma` standard
-    /// errors (estimated from the spread of the `K` image averages).
+    /// errors (estimated from the spread of the `K` image averages; see [`Self::t_bound`]).
     pub fn assert_image_mean(&self, name: &str, k_sigma: f64, expected: [f64; 3]) {
+        let t = self.t_bound(k_sigma);
         for (c, e) in expected.iter().enumerate() {
             let (m, se) = (self.image_mean[c], self.image_se[c]);
             let d = m - e;
             assert!(
-                d.abs() <= k_sigma * se,
+                d.abs() <= t * se,
                 "{name}: image mean, channel {c}: {m:.6} vs expected {e:.6}: |Δ| = {:.3e} > \
-                 {k_sigma}σ = {:.3e} (K = {}, spp = {})",
+                 {t:.3} se = {:.3e} (the t({}) bound as rare as {k_sigma}σ; K = {}, spp = {})",
                 d.abs(),
-                k_sigma * se,
+                t * se,
+                self.k - 1,
                 self.k,
                 self.spp
             );
@@ -354,16 +368,19 @@ impl SeedStats {
     }
 
     /// Check that the image average does not exceed `bound` by more than `k_sigma`
-    /// standard errors, per channel (one-sided).
+    /// standard errors, per channel (one-sided; the same t bound as
+    /// [`Self::assert_image_mean`]).
     pub fn assert_image_mean_at_most(&self, name: &str, k_sigma: f64, bound: [f64; 3]) {
+        let t = self.t_bound(k_sigma);
         for (c, b) in bound.iter().enumerate() {
             let (m, se) = (self.image_mean[c], self.image_se[c]);
             let d = m - b;
             assert!(
-                d <= k_sigma * se,
+                d <= t * se,
                 "{name}: image mean, channel {c}: {m:.6} exceeds the bound {b:.6} by {d:.3e} > \
-                 {k_sigma}σ = {:.3e} (K = {}, spp = {})",
-                k_sigma * se,
+                 {t:.3} se = {:.3e} (the t({}) bound as rare as {k_sigma}σ; K = {}, spp = {})",
+                t * se,
+                self.k - 1,
                 self.k,
                 self.spp
             );
@@ -398,6 +415,23 @@ pub struct PixelReport {
 pub fn sidak(alpha: f64, n: usize) -> f64 {
     // 1 − (1 − α)^(1/n), written to keep precision for tiny α/n.
     -((-alpha).ln_1p() / n as f64).exp_m1()
+}
+
+/// P(|Z| > `k`) for a standard normal Z: erfc(k/√2), by the Chebyshev fit of Press et al.
+/// ("Numerical Recipes", §6.2, `erfcc`; relative error < 1.2·10⁻⁷).
+#[must_use]
+pub fn normal_two_sided_p(k: f64) -> f64 {
+    let z = k.abs() / std::f64::consts::SQRT_2;
+    let t = 1.0 / (1.0 + 0.5 * z);
+    let poly = -z * z - 1.265_512_23
+        + t * (1.000_023_68
+            + t * (0.374_091_96
+                + t * (0.096_784_18
+                    + t * (-0.186_288_06
+                        + t * (0.278_868_07
+                            + t * (-1.135_203_98
+                                + t * (1.488_515_87 + t * (-0.822_152_23 + t * 0.170_872_77))))))));
+    t * poly.exp()
 }
 
 /// Two-sided critical value of Student's t with `dof` degrees of freedom at level `alpha`:
