@@ -264,6 +264,18 @@ impl Material {
         matches!(self, Self::Null)
     }
 
+    /// Whether a shadow ray may pass through the surface: its BSDF's null transmission
+    /// ([`Bsdf::null_transmission`]) is non-zero only for `null` and `thindielectric` (also
+    /// two-sided); every other surface stops shadow rays.
+    #[must_use]
+    pub fn transmits_shadow_rays(&self) -> bool {
+        match self {
+            Self::Null | Self::ThinDielectric(_) => true,
+            Self::TwoSided(m) => m.transmits_shadow_rays(),
+            _ => false,
+        }
+    }
+
     /// The BSDF at surface coordinates `uv` for the path's wavelengths.
     #[must_use]
     pub fn bsdf(&self, uv: Vec2, wl: &SampledWavelengths) -> Bsdf {

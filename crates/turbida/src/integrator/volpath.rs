@@ -153,8 +153,12 @@ pub fn volpath_li(
                         }
                         let wo = -ray.d;
                         let ctx = LightSampleContext { p, n: Vec3::ZERO };
-                        // Next-event estimation from the medium vertex.
-                        if n_lights > 0 {
+                        // Next-event estimation from the medium vertex; where no light can
+                        // be seen from this medium it would score zero, and only its sample
+                        // dimensions are consumed.
+                        if n_lights > 0 && scene.nee_blocked(Some(mi)) {
+                            skip_light_sample(sampler);
+                        } else if n_lights > 0 {
                             let phase = &inst.phase;
                             l += sample_ld(
                                 scene,
@@ -432,6 +436,14 @@ fn sample_light(
     Some((ls, light_pdf))
 }
 
+/// The sample dimensions [`sample_light`] takes, consumed without sampling: a vertex whose
+/// light sample is skipped keeps the dimension layout of every other vertex.
+fn skip_light_sample(sampler: &mut Sampler) {
+    sampler.get_1d();
+    sampler.get_2d();
+    sampler.get_1d();
+}
+
 /// Direct light at a surface vertex.
 #[allow(clippy::too_many_arguments)]
 fn sample_ld_surface(
@@ -452,6 +464,15 @@ fn sample_ld_surface(
     let Some((ls, light_pdf)) = sample_light(scene, ctx, sampler, wl) else {
         return SampledSpectrum::ZERO;
     };
+    // The shadow ray starts on the side it leaves towards, in that side's medium.
+    let start_medium = if ls.wi.dot(hit.ng) * (-frame.to_world(wo)).dot(hit.ng) > 0.0 {
+        medium_after(info, medium, ls.wi, hit.ng)
+    } else {
+        medium
+    };
+    if scene.nee_blocked(start_medium) {
+        return SampledSpectrum::ZERO;
+    }
     let wi = frame.to_local(ls.wi);
     let f_hat = bsdf.f(wo, wi, TransportMode::Radiance) * wi.z.abs();
     // Light leaking through where shading and geometric normals disagree.
@@ -459,12 +480,6 @@ fn sample_ld_surface(
         return SampledSpectrum::ZERO;
     }
     let scatter_pdf = bsdf.pdf(wo, wi, TransportMode::Radiance);
-    // The shadow ray starts on the side it leaves towards, in that side's medium.
-    let start_medium = if ls.wi.dot(hit.ng) * (-frame.to_world(wo)).dot(hit.ng) > 0.0 {
-        medium_after(info, medium, ls.wi, hit.ng)
-    } else {
-        medium
-    };
     let o = offset_ray_origin(hit.p, hit.ng, ls.wi);
     shadow_contribution(
         scene,

@@ -167,6 +167,19 @@ impl Light {
         }
     }
 
+    /// Where the light's emitting points lie: the position of a point or spot light, an area
+    /// light's shape bounds; `None` for lights at infinity.
+    #[must_use]
+    pub fn bounds(&self) -> Option<crate::math::Bounds3> {
+        let point = |p| Some(crate::math::Bounds3::new(p, p));
+        match self {
+            Self::Point(l) => point(l.position),
+            Self::Spot(l) => point(l.position()),
+            Self::Area(l) => Some(l.shape.bounds()),
+            Self::Directional(_) | Self::Constant(_) | Self::EnvMap(_) => None,
+        }
+    }
+
     /// Whether [`Self::sample_li`] samples a delta distribution.
     #[must_use]
     pub fn is_delta(&self) -> bool {

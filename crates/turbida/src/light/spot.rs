@@ -101,6 +101,12 @@ impl SpotLight {
         }
     }
 
+    /// The light's position.
+    #[must_use]
+    pub fn position(&self) -> Vec3 {
+        self.to_world.point(Vec3::ZERO)
+    }
+
     pub(super) fn sample_li(
         &self,
         ctx: &LightSampleContext,

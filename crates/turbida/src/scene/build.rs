@@ -291,6 +291,14 @@ impl Builder<'_> {
             .filter(|(_, l)| l.is_infinite())
             .map(|(i, _)| i as u32)
             .collect();
+        let nee_blocked = super::visibility::nee_blocked_media(
+            self.media.len(),
+            camera_medium,
+            &shapes,
+            &shape_info,
+            &self.materials,
+            &lights,
+        );
         Ok(Scene {
             camera,
             film,
@@ -305,6 +313,7 @@ impl Builder<'_> {
             aggregate,
             media: std::mem::take(&mut self.media),
             camera_medium,
+            nee_blocked,
         })
     }
 

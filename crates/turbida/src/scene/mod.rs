@@ -7,6 +7,7 @@ pub mod desc;
 mod materials;
 mod media;
 mod runtime;
+mod visibility;
 
 use std::path::Path;
 

@@ -106,4 +106,16 @@ pub struct Scene {
     pub media: Vec<MediumInstance>,
     /// Medium the camera sits in.
     pub camera_medium: Option<u32>,
+    /// Per medium: no light can be seen from inside it, so next-event estimation there is
+    /// skipped (see `visibility.rs`).
+    pub nee_blocked: Vec<bool>,
+}
+
+impl Scene {
+    /// Whether next-event estimation from a point in `medium` always scores zero.
+    #[must_use]
+    #[inline]
+    pub fn nee_blocked(&self, medium: Option<u32>) -> bool {
+        medium.is_some_and(|m| self.nee_blocked[m as usize])
+    }
 }
