@@ -22,6 +22,7 @@
 //! ([`presplit`]); a leaf holds each triangle once.
 
 use super::presplit;
+use super::segment::SegmentHits;
 use super::tri4::{LANES, Ray4, Tri4};
 use crate::math::{Bounds3, Ray, Vec3, Vec4, gamma};
 use crate::shape::{PrimitiveHit, Shape, SurfaceHit};
@@ -576,6 +577,84 @@ impl Aggregate {
             })
     }
 
+    /// The surfaces along `ray` with t in (0, `t_max`), nearest first, up to the first whose
+    /// shape stops the segment (`stops[shape]`), in one traversal, into `out` (see
+    /// [`SegmentHits`]; the caller's, reused across queries).
+    pub fn intersect_segment(&self, ray: &Ray, t_max: f32, stops: &[bool], out: &mut SegmentHits) {
+        let r4 = Ray4::new(ray);
+        out.reset(t_max);
+        if let Some(f) = &self.flat {
+            // A scene this small gains nothing from collecting (every query tests all of it):
+            // its closest hit, reported as the last, and the caller goes on from there
+            // (collecting cost homogeneous_box and hg_sphere_sun 3-5 % more instructions).
+            if let Some(h) = self.intersect_flat_t(f, ray, &r4, t_max) {
+                out.add(h, true);
+            }
+            return;
+        }
+        self.traverse(ray, t_max, |first, count, _| {
+            self.leaf_segment(first, count, ray, &r4, stops, out);
+            (out.complete, false)
+        });
+    }
+
+    /// Every hit of the leaf of `count` packs from `first` into `out` (an analytic shape's
+    /// nearest hit as `last`: its test reports no farther one).
+    #[inline(always)]
+    fn leaf_segment(
+        &self,
+        first: usize,
+        count: u8,
+        ray: &Ray,
+        r4: &Ray4,
+        stops: &[bool],
+        out: &mut SegmentHits,
+    ) {
+        let packs = first..first + usize::from(count & !MIXED);
+        if count & MIXED != 0 {
+            let slots = packs.start * LANES..packs.end * LANES;
+            for i in slots.take_while(|&i| self.refs[i].prim != UNUSED) {
+                if let Some(h) = self.intersect_slot_t(i, ray, out.complete) {
+                    let r = self.refs[i];
+                    let analytic = r.prim == ANALYTIC;
+                    let prim = if analytic { 0 } else { r.prim };
+                    let last = analytic || stops[r.shape as usize];
+                    out.add(
+                        ClosestHit {
+                            shape: r.shape,
+                            prim,
+                            hit: h,
+                        },
+                        last,
+                    );
+                }
+            }
+        } else {
+            for k in packs {
+                let h4 = self.packs[k].intersect(r4, out.complete);
+                let mut m = h4.mask;
+                while m != 0 {
+                    let lane = m.trailing_zeros() as usize;
+                    m &= m - 1;
+                    let r = self.refs[LANES * k + lane];
+                    let hit = PrimitiveHit {
+                        t: h4.t[lane],
+                        st: crate::math::Vec2::new(h4.b1[lane], h4.b2[lane]),
+                    };
+                    let last = stops[r.shape as usize];
+                    out.add(
+                        ClosestHit {
+                            shape: r.shape,
+                            prim: r.prim,
+                            hit,
+                        },
+                        last,
+                    );
+                }
+            }
+        }
+    }
+
     /// The point and geometric normal of [`Aggregate::surface_hit`] alone (see
     /// [`Shape::point_normal`]).
     #[must_use]
@@ -1018,6 +1097,43 @@ mod tests {
                 "ray {k} from the fan"
             );
         }
+        /// Cosine to the fan's normal below which a ray counts as grazing.
+        const MIN_COS: f32 = 0.1;
+        let normal = tilt.vector(Vec3::Z).normalize();
+        // Rays through the fan, half of them through its centre where 400 triangles meet:
+        // each triangle is reported once however many leaves hold its pieces, and the first
+        // hit is the closest hit's crossing.
+        for k in 0..N_RAYS {
+            let o = 3.0 * sample_uniform_sphere(rng.uniform2());
+            let target = if k % 2 == 0 {
+                Vec3::ZERO
+            } else {
+                tilt.point(Vec3::new(rng.uniform(), 0.0, 0.0))
+            };
+            let ray = Ray::new(o, (target - o).normalize());
+            let mut s = SegmentHits::new(0.0);
+            bvh.intersect_segment(&ray, f32::INFINITY, &[false], &mut s);
+            for (i, h) in s.hits.iter().enumerate() {
+                assert!(
+                    !s.hits[..i].iter().any(|x| x.prim == h.prim),
+                    "ray {k}: {s:?}"
+                );
+            }
+            // Through the centre the triangles meeting there give t apart by their rounding,
+            // and the closest-hit query's box culling may keep a farther one of them; the
+            // segment, reporting all, starts no farther (up to that rounding, away from
+            // grazing angles, where it grows past the leaves' boxes).
+            if ray.d.dot(normal).abs() < MIN_COS {
+                continue;
+            }
+            let first = s.hits.first().map(ClosestHit::t);
+            let closest = bvh.intersect_t(&ray, f32::INFINITY).map(|h| h.t());
+            match (first, closest) {
+                (Some(a), Some(b)) => assert!(a <= b + 1e-5, "ray {k}: {a} vs {b}"),
+                (None, None) => {}
+                _ => panic!("ray {k} through the fan: {first:?} vs {closest:?}"),
+            }
+        }
     }
 
     /// Scenes of up to [`FLAT_MAX_PACKS`] packs and [`FLAT_MAX_ANALYTIC`] analytic shapes are
@@ -1085,6 +1201,84 @@ mod tests {
     /// Closest hits and occlusion of `bvh` against testing every primitive of `shapes`, for
     /// [`N_RAYS`] random rays (some axis-aligned, half with a finite `t_max`); returns the
     /// number of rays that hit.
+    /// Every hit with t in (0, `t_max`) by testing each primitive (an analytic shape's
+    /// nearest only), as `(hit, last)` for [`SegmentHits::add`], nearest first.
+    fn brute_force_all(
+        shapes: &[Arc<Shape>],
+        ray: &Ray,
+        t_max: f32,
+        stops: &[bool],
+    ) -> Vec<(ClosestHit, bool)> {
+        let mut all = Vec::new();
+        for (s, shape) in shapes.iter().enumerate() {
+            let analytic = !matches!(shape.as_ref(), Shape::Mesh(_));
+            for i in 0..shape.primitive_count() as u32 {
+                if let Some(h) = shape.intersect_primitive_t(i, ray, t_max) {
+                    let hit = ClosestHit {
+                        shape: s as u32,
+                        prim: i,
+                        hit: h,
+                    };
+                    all.push((hit, analytic || stops[s]));
+                }
+            }
+        }
+        all.sort_by(|a, b| a.0.t().total_cmp(&b.0.t()));
+        all
+    }
+
+    /// [`Aggregate::intersect_segment`] against testing every primitive: the same hits, in
+    /// the same order, ending at the same place, for random rays through a random soup (its
+    /// mesh, every third sphere and the cube stop segments), and the closest hit alone in a
+    /// flat scene.
+    #[test]
+    fn segment_hits_match_brute_force() {
+        let mut rng = Pcg32::new(SEED, 21);
+        let soup = random_scene(&mut rng, 3000, 0.3, 40);
+        let n = soup.len();
+        let stops: Vec<bool> = (0..n)
+            .map(|s| s == n - 1 || (s > 0 && s % 3 == 0))
+            .collect();
+        let t = Transform::IDENTITY;
+        let small = vec![
+            Arc::new(Shape::Mesh(TriangleMesh::cube(t, false).unwrap())),
+            Arc::new(Shape::Sphere(
+                Sphere::new(Vec3::ZERO, 0.5, t, false).unwrap(),
+            )),
+        ];
+        let mut compared = 0;
+        for (shapes, stops) in [(&soup, stops), (&small, vec![false, false])] {
+            let bvh = Aggregate::new(shapes);
+            for k in 0..N_RAYS {
+                let o = 6.0 * Vec3::new(rng.uniform(), rng.uniform(), rng.uniform()) - 3.0;
+                let ray = Ray::new(o, sample_uniform_sphere(rng.uniform2()));
+                let t_max = if k % 2 == 0 { 8.0 } else { 4.0 * rng.uniform() };
+                let all = brute_force_all(shapes, &ray, t_max, &stops);
+                // Equal distances are listed in the order they were found, which differs.
+                if all.windows(2).any(|w| w[0].0.t() == w[1].0.t()) {
+                    continue;
+                }
+                let mut want = SegmentHits::new(t_max);
+                if bvh.flat.is_some() {
+                    // A flat scene reports its closest hit alone, as the last.
+                    if let Some((h, _)) = all.first() {
+                        want.add(*h, true);
+                    }
+                } else {
+                    for (h, last) in all {
+                        want.add(h, last);
+                    }
+                }
+                let mut got = SegmentHits::new(0.0);
+                bvh.intersect_segment(&ray, t_max, &stops, &mut got);
+                assert_eq!(got.hits, want.hits, "ray {k}");
+                assert_eq!(got.complete, want.complete, "ray {k}");
+                compared += 1;
+            }
+        }
+        assert!(compared > 3 * N_RAYS / 2, "{compared} rays compared");
+    }
+
     fn compare_with_brute_force(bvh: &Aggregate, shapes: &[Arc<Shape>], rng: &mut Pcg32) -> usize {
         let (mut hits, mut occl) = (0, 0);
         for k in 0..N_RAYS {

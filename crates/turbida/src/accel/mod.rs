@@ -2,6 +2,8 @@
 
 mod bvh;
 mod presplit;
+mod segment;
 mod tri4;
 
 pub use bvh::{Aggregate, ClosestHit};
+pub use segment::{SEGMENT_HITS, SegmentHits};

@@ -16,7 +16,7 @@
 
 use std::ops::ControlFlow;
 
-use crate::accel::{Aggregate, ClosestHit};
+use crate::accel::{Aggregate, ClosestHit, SegmentHits};
 use crate::bsdf::{BsdfFlags, TransportMode};
 use crate::light::LightSampleContext;
 use crate::math::{Frame, Ray, Vec3, offset_ray_origin};
@@ -557,6 +557,12 @@ impl<'a> LazySurface<'a> {
     }
 }
 
+/// Whether surface point `p` is within the origin offset ([`offset_ray_origin`]) of the
+/// plane through `p0` with normal `n0`: the same crossing as the one at `p0`.
+fn same_crossing(p0: Vec3, n0: Vec3, p: Vec3) -> bool {
+    (p - p0).dot(n0).abs() <= 1e-4 * (1.0 + p0.abs().max_element())
+}
+
 /// Trace the shadow ray from `o` to `p_light` through null boundaries and media (ratio
 /// tracking with spectral MIS) and return the MIS-weighted contribution.
 #[allow(clippy::too_many_arguments)]
@@ -578,8 +584,10 @@ fn shadow_contribution(
     let mut t_ray = SampledSpectrum::ONE;
     let mut r_l = SampledSpectrum::ONE;
     let mut r_u = SampledSpectrum::ONE;
-    // Bounded: a shadow ray crosses at most this many null boundaries.
-    for _ in 0..256 {
+    // Bounded: a shadow ray takes at most this many queries ([`SEGMENT_HITS`] crossings
+    // each).
+    let mut found = SegmentHits::new(0.0);
+    'queries: for _ in 0..256 {
         let d = p_light - o;
         let dist = d.length();
         if !(dist > 0.0 && dist.is_finite()) {
@@ -588,74 +596,112 @@ fn shadow_contribution(
         let dir = d / dist;
         let ray = Ray::new(o, dir);
         let seg = dist * (1.0 - 1e-4);
-        let hit = scene.aggregate.intersect_t(&ray, seg);
-        if let Some(mi) = medium {
-            let inst = &scene.media[mi as usize];
-            let t_end = hit.as_ref().map_or(seg, crate::accel::ClosestHit::t);
-            if let Some(sigma_t) = inst.medium.constant_sigma_t(wl) {
-                // Homogeneous: Beer–Lambert in closed form (the ray is unit length). Ratio
-                // tracking against σ_maj = σt would score 0 or 1 (σn = 0 at every tentative
-                // collision); the closed form has no variance and samples nothing, so the
-                // spectral-MIS ratios r_l and r_u keep their values (Mitsuba's volpath
-                // tracks here too). At equal samples (64², 256 spp, 8 seeds) it lowered the
-                // MSE by 15 % in homogeneous_box, 31 % in hg_sphere_sun and 32 % in
-                // chromatic_medium.
-                t_ray *= (-(sigma_t * t_end)).exp();
-                // Roulette before the queries past the boundary, as ratio tracking plays it
-                // at its collisions below.
-                if hit.is_some() {
-                    t_ray = shadow_roulette(t_ray, r_l, r_u, rng);
-                }
-            } else {
-                let u = rng.uniform();
-                let t_maj = sample_t_maj_with(
-                    &ray,
-                    t_end,
-                    u,
-                    rng,
-                    wl,
-                    &inst.medium,
-                    |p| inst.medium.sigma_t_point(p, wl),
-                    |_p, sigma_t, sigma_maj, t_maj, rng| {
-                        let sigma_n = (sigma_maj - *sigma_t).clamp_zero();
-                        let pdf = t_maj[0] * sigma_maj[0];
-                        t_ray *= t_maj * sigma_n / pdf;
-                        r_l *= t_maj * sigma_maj / pdf;
-                        r_u *= t_maj * sigma_n / pdf;
-                        t_ray = shadow_roulette(t_ray, r_l, r_u, rng);
-                        if t_ray.is_zero() {
-                            ControlFlow::Break(())
-                        } else {
-                            ControlFlow::Continue(())
-                        }
-                    },
-                );
-                t_ray *= t_maj / t_maj[0];
-                r_l *= t_maj / t_maj[0];
-                r_u *= t_maj / t_maj[0];
-            }
-        }
-        if t_ray.is_zero() || !t_ray.is_finite() {
+        // Every surface up to the first that stops the ray, in one traversal.
+        scene
+            .aggregate
+            .intersect_segment(&ray, seg, &scene.shadow_stops, &mut found);
+        // A surface that stops the ray ends the list: nothing reaches the light.
+        if found
+            .hits
+            .last()
+            .is_some_and(|h| scene.shadow_stops[h.shape as usize])
+        {
             return SampledSpectrum::ZERO;
         }
-        let Some(closest) = hit else { break };
-        let info = &scene.shape_info[closest.shape as usize];
-        let material = &scene.materials[info.material as usize];
-        let (p, ng) = if material.is_null() {
-            scene.aggregate.point_normal(&ray, &closest)
-        } else {
-            let h = scene.aggregate.surface_hit(&ray, &closest);
-            let frame = Frame::from_zx(h.ns, h.dpdu);
-            let tr = material
-                .bsdf(h.uv, wl)
-                .null_transmission(frame.to_local(-dir));
-            if tr.is_zero() {
+        let reaches_light = found.complete >= seg;
+        let mut t_prev = 0.0;
+        // The last crossing: shape, point and geometric normal.
+        let mut crossed: Option<(u32, Vec3, Vec3)> = None;
+        for i in 0..=found.hits.len() {
+            let closest = found.hits.get(i);
+            let t_end = match closest {
+                Some(h) => h.t(),
+                None if reaches_light => seg,
+                None => break,
+            };
+            if let Some(mi) = medium {
+                let inst = &scene.media[mi as usize];
+                let len = t_end - t_prev;
+                if let Some(sigma_t) = inst.medium.constant_sigma_t(wl) {
+                    // Homogeneous: Beer–Lambert in closed form (the ray is unit length). Ratio
+                    // tracking against σ_maj = σt would score 0 or 1 (σn = 0 at every
+                    // tentative collision); the closed form has no variance and samples
+                    // nothing, so the spectral-MIS ratios r_l and r_u keep their values
+                    // (Mitsuba's volpath tracks here too). At equal samples (64², 256 spp,
+                    // 8 seeds) it lowered the MSE by 15 % in homogeneous_box, 31 % in
+                    // hg_sphere_sun and 32 % in chromatic_medium.
+                    t_ray *= (-(sigma_t * len)).exp();
+                    // Roulette before the work past the boundary, as ratio tracking plays
+                    // it at its collisions below.
+                    if closest.is_some() {
+                        t_ray = shadow_roulette(t_ray, r_l, r_u, rng);
+                    }
+                } else {
+                    let sub = Ray::new(ray.at(t_prev), dir);
+                    let u = rng.uniform();
+                    let t_maj = sample_t_maj_with(
+                        &sub,
+                        len,
+                        u,
+                        rng,
+                        wl,
+                        &inst.medium,
+                        |p| inst.medium.sigma_t_point(p, wl),
+                        |_p, sigma_t, sigma_maj, t_maj, rng| {
+                            let sigma_n = (sigma_maj - *sigma_t).clamp_zero();
+                            let pdf = t_maj[0] * sigma_maj[0];
+                            t_ray *= t_maj * sigma_n / pdf;
+                            r_l *= t_maj * sigma_maj / pdf;
+                            r_u *= t_maj * sigma_n / pdf;
+                            t_ray = shadow_roulette(t_ray, r_l, r_u, rng);
+                            if t_ray.is_zero() {
+                                ControlFlow::Break(())
+                            } else {
+                                ControlFlow::Continue(())
+                            }
+                        },
+                    );
+                    t_ray *= t_maj / t_maj[0];
+                    r_l *= t_maj / t_maj[0];
+                    r_u *= t_maj / t_maj[0];
+                }
+            }
+            if t_ray.is_zero() || !t_ray.is_finite() {
                 return SampledSpectrum::ZERO;
             }
-            t_ray *= tr;
-            (h.p, h.ng)
-        };
-        medium = medium_after(info, medium, dir, ng);
+            let Some(closest) = closest else {
+                break 'queries;
+            };
+            let (p, ng) = scene.aggregate.point_normal(&ray, closest);
+            t_prev = t_end;
+            if let Some((shape, p0, n0)) = crossed {
+                // Two hits of one crossing (the triangles of an edge or vertex the ray
+                // passes through): the second lies on the first's plane, where a restarted
+                // query's offset origin skipped it. (The medium's transmittance up to it was
+                // applied: the same product as over the whole stretch.)
+                if closest.shape == shape && same_crossing(p0, n0, p) {
+                    continue;
+                }
+            }
+            let info = &scene.shape_info[closest.shape as usize];
+            let material = &scene.materials[info.material as usize];
+            if !material.is_null() {
+                let h = scene.aggregate.surface_hit(&ray, closest);
+                let frame = Frame::from_zx(h.ns, h.dpdu);
+                let tr = material
+                    .bsdf(h.uv, wl)
+                    .null_transmission(frame.to_local(-dir));
+                if tr.is_zero() {
+                    return SampledSpectrum::ZERO;
+                }
+                t_ray *= tr;
+            }
+            medium = medium_after(info, medium, dir, ng);
+            crossed = Some((closest.shape, p, ng));
+        }
+        // The query ended before the light (at a surface it could not see past): go on
+        // from the last crossing.
+        let Some((_, p, ng)) = crossed else { break };
         o = offset_ray_origin(p, ng, dir);
     }
     r_l *= r_p * light_pdf;

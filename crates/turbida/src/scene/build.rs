@@ -299,6 +299,10 @@ impl Builder<'_> {
             &self.materials,
             &lights,
         );
+        let shadow_stops = shape_info
+            .iter()
+            .map(|i| !self.materials[i.material as usize].transmits_shadow_rays())
+            .collect();
         Ok(Scene {
             camera,
             film,
@@ -314,6 +318,7 @@ impl Builder<'_> {
             media: std::mem::take(&mut self.media),
             camera_medium,
             nee_blocked,
+            shadow_stops,
         })
     }
 

@@ -109,6 +109,8 @@ pub struct Scene {
     /// Per medium: no light can be seen from inside it, so next-event estimation there is
     /// skipped (see `visibility.rs`).
     pub nee_blocked: Vec<bool>,
+    /// Per shape: its material stops shadow rays ([`Material::transmits_shadow_rays`]).
+    pub shadow_stops: Vec<bool>,
 }
 
 impl Scene {
