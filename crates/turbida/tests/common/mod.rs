@@ -417,21 +417,10 @@ pub fn sidak(alpha: f64, n: usize) -> f64 {
     -((-alpha).ln_1p() / n as f64).exp_m1()
 }
 
-/// P(|Z| > `k`) for a standard normal Z: erfc(k/√2), by the Chebyshev fit of Press et al.
-/// ("Numerical Recipes", §6.2, `erfcc`; relative error < 1.2·10⁻⁷).
+/// P(|Z| > `k`) for a standard normal Z: Z² is χ² with one degree of freedom.
 #[must_use]
 pub fn normal_two_sided_p(k: f64) -> f64 {
-    let z = k.abs() / std::f64::consts::SQRT_2;
-    let t = 1.0 / (1.0 + 0.5 * z);
-    let poly = -z * z - 1.265_512_23
-        + t * (1.000_023_68
-            + t * (0.374_091_96
-                + t * (0.096_784_18
-                    + t * (-0.186_288_06
-                        + t * (0.278_868_07
-                            + t * (-1.135_203_98
-                                + t * (1.488_515_87 + t * (-0.822_152_23 + t * 0.170_872_77))))))));
-    t * poly.exp()
+    turbida::sampling::chi2::chi2_upper_tail(k * k, 1)
 }
 
 /// Two-sided critical value of Student's t with `dof` degrees of freedom at level `alpha`:
