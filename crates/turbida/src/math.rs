@@ -58,12 +58,19 @@ pub fn floor3(v: Vec3) -> Vec3 {
     Vec3::new(floor(v.x), floor(v.y), floor(v.z))
 }
 
+/// How far [`offset_ray_origin`] moves a point off its surface, along the normal.
+#[must_use]
+#[inline]
+pub fn origin_offset(p: Vec3) -> f32 {
+    1e-4 * (1.0 + p.abs().max_element())
+}
+
 /// Offset a ray origin off a surface along the geometric normal, on the side of `w`,
 /// so that the new ray does not re-hit the surface it leaves (pbrt-v4 `OffsetRayOrigin`,
 /// simplified to a relative epsilon).
 #[must_use]
 pub fn offset_ray_origin(p: Vec3, n: Vec3, w: Vec3) -> Vec3 {
-    let eps = 1e-4 * (1.0 + p.abs().max_element());
+    let eps = origin_offset(p);
     let off = n * eps;
     if w.dot(n) < 0.0 { p - off } else { p + off }
 }

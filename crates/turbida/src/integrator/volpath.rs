@@ -19,7 +19,7 @@ use std::ops::ControlFlow;
 use crate::accel::{Aggregate, ClosestHit, SegmentHits};
 use crate::bsdf::{BsdfFlags, TransportMode};
 use crate::light::LightSampleContext;
-use crate::math::{Frame, Ray, Vec3, offset_ray_origin};
+use crate::math::{Frame, Ray, Vec3, offset_ray_origin, origin_offset};
 use crate::sampler::Sampler;
 use crate::sampling::Pcg32;
 use crate::scene::{Scene, ShapeInfo};
@@ -560,7 +560,7 @@ impl<'a> LazySurface<'a> {
 /// Whether surface point `p` is within the origin offset ([`offset_ray_origin`]) of the
 /// plane through `p0` with normal `n0`: the same crossing as the one at `p0`.
 fn same_crossing(p0: Vec3, n0: Vec3, p: Vec3) -> bool {
-    (p - p0).dot(n0).abs() <= 1e-4 * (1.0 + p0.abs().max_element())
+    (p - p0).dot(n0).abs() <= origin_offset(p0)
 }
 
 /// Trace the shadow ray from `o` to `p_light` through null boundaries and media (ratio
