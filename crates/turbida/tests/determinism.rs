@@ -261,8 +261,8 @@ const STABILITY_SPP: u32 = 16;
 /// `cargo test -p turbida --test determinism value_stability -- --nocapture`, which prints
 /// the new values in this form, and paste them here in the same commit as the change.
 const STABILITY_SNAPSHOT: [(&str, [&str; 3]); 2] = [
-    ("independent", ["3.01523e-1", "2.72004e-1", "2.28679e-1"]),
-    ("sobol", ["3.16664e-1", "2.78002e-1", "2.36294e-1"]),
+    ("independent", ["2.97410e-1", "2.67848e-1", "2.27473e-1"]),
+    ("sobol", ["3.10840e-1", "2.73216e-1", "2.34261e-1"]),
 ];
 
 #[test]

@@ -221,6 +221,36 @@ impl Bsdf {
         }
     }
 
+    /// The two outcomes of [`Self::sample_f`]'s lobe choice where one is a delta reflection
+    /// (smooth `dielectric`, `thindielectric`, `plastic`): the reflection, with the
+    /// probability P of choosing it in its `pdf`, and the other lobe's sample for `u` as
+    /// `sample_f` gives it (chosen with probability 1 − P), so that a path may follow both
+    /// instead of choosing one. `None` for other BSDFs and where one lobe has probability 1
+    /// (total internal reflection).
+    #[must_use]
+    pub fn split_lobes(
+        &self,
+        wo: Vec3,
+        u: Vec2,
+        mode: TransportMode,
+    ) -> Option<(BsdfSample, BsdfSample)> {
+        let (r, o) = match self {
+            Self::Dielectric(b) => (b.sample_f(wo, 0.0, mode)?, b.sample_f(wo, 1.0, mode)?),
+            Self::ThinDielectric(b) => (b.sample_f(wo, 0.0)?, b.sample_f(wo, 1.0)?),
+            Self::Plastic(b) => (b.sample_f(wo, 0.0, u)?, b.sample_f(wo, 1.0, u)?),
+            Self::TwoSided(b) if wo.z < 0.0 => {
+                let (mut r, mut o) = b.split_lobes(flip_z(wo), u, mode)?;
+                r.wi = flip_z(r.wi);
+                o.wi = flip_z(o.wi);
+                return Some((r, o));
+            }
+            Self::TwoSided(b) => return b.split_lobes(wo, u, mode),
+            _ => return None,
+        };
+        (r.flags == BsdfFlags::SPECULAR_REFLECTION && o.flags != r.flags && r.pdf < 1.0)
+            .then_some((r, o))
+    }
+
     /// Solid-angle density with which [`Bsdf::sample_f`] produces `wi` (0 for delta lobes).
     #[must_use]
     pub fn pdf(&self, wo: Vec3, wi: Vec3, mode: TransportMode) -> f32 {

@@ -610,3 +610,74 @@ fn rough_dielectric_beckmann_weights_are_bounded() {
         );
     }
 }
+
+/// `split_lobes` gives exactly the two outcomes of `sample_f`'s lobe choice, with the
+/// probability of choosing the delta reflection in its `pdf`, so that following both (the
+/// reflection with weight f·|cos θ|, the other lobe with f·|cos θ|/pdf · (1 − P)) is the
+/// expectation of the choice; BSDFs without a delta reflection beside another lobe, and
+/// total internal reflection, give none.
+#[test]
+fn split_lobes_are_the_outcomes_of_the_lobe_choice() {
+    let tint = SampledSpectrum([0.9, 0.5, 0.7, 1.0]);
+    let glass = |eta| {
+        Bsdf::Dielectric(DielectricBsdf {
+            eta,
+            specular_reflectance: tint,
+            specular_transmittance: s(0.8),
+        })
+    };
+    let thin = Bsdf::ThinDielectric(ThinDielectricBsdf {
+        eta: 1.33,
+        specular_reflectance: tint,
+        specular_transmittance: s(0.8),
+    });
+    let twosided = Bsdf::TwoSided(Box::new(thin.clone()));
+    let u = Vec2::new(0.3, 0.7);
+    for b in [glass(1.5), glass(1.0 / 1.5), thin, twosided, plastic()] {
+        for theta in [0.0_f32, 30.0, 60.0, 85.0, 120.0, 150.0] {
+            let wo = dir(theta, 20.0);
+            for mode in [TransportMode::Radiance, TransportMode::Importance] {
+                let Some((r, o)) = b.split_lobes(wo, u, mode) else {
+                    // Only total internal reflection (inside the denser medium) and the
+                    // plastic's underside have a single outcome.
+                    let single = b.sample_f(wo, 0.999_999, u, mode);
+                    assert!(
+                        single.is_none_or(|x| (x.pdf - 1.0).abs() < 1e-6),
+                        "{b:?} θ={theta}: no lobes"
+                    );
+                    continue;
+                };
+                assert!(r.pdf > 0.0 && r.pdf < 1.0, "{b:?} θ={theta}: P = {}", r.pdf);
+                assert_eq!(r.flags, BsdfFlags::SPECULAR_REFLECTION);
+                assert!(r.wi.z * wo.z > 0.0);
+                // The same samples as the choice at a number inside each lobe's interval.
+                let cr = b.sample_f(wo, 0.5 * r.pdf, u, mode).unwrap();
+                let co = b
+                    .sample_f(wo, r.pdf + 0.5 * (1.0 - r.pdf), u, mode)
+                    .unwrap();
+                assert_eq!((cr.f, cr.wi, cr.pdf), (r.f, r.wi, r.pdf), "{b:?} θ={theta}");
+                assert_eq!((co.f, co.wi, co.pdf), (o.f, o.wi, o.pdf), "{b:?} θ={theta}");
+                assert_ne!(o.flags, r.flags);
+            }
+        }
+    }
+    // Glass from inside beyond the critical angle: one lobe.
+    assert!(
+        glass(1.0 / 1.5)
+            .split_lobes(dir(60.0, 0.0), u, TransportMode::Radiance)
+            .is_none()
+    );
+    for b in [
+        diffuse(),
+        rough_plastic(ggx(0.2, 0.2), false),
+        rough_dielectric(ggx(0.2, 0.2), 1.5),
+        rough_conductor(ggx(0.2, 0.2), 1.5, 3.0),
+        Bsdf::Null,
+    ] {
+        assert!(
+            b.split_lobes(dir(30.0, 0.0), u, TransportMode::Radiance)
+                .is_none(),
+            "{b:?}"
+        );
+    }
+}

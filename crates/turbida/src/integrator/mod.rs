@@ -23,6 +23,9 @@ pub struct IntegratorSettings {
     pub hide_emitters: bool,
     /// How next-event estimation chooses a light.
     pub light_sampler: crate::light::LightSamplerKind,
+    /// `volpath` and `path`: a camera path follows both lobes of the first smooth
+    /// dielectric it meets (see `volpath`'s *Splitting*).
+    pub split_specular: bool,
 }
 
 impl Default for IntegratorSettings {
@@ -33,6 +36,7 @@ impl Default for IntegratorSettings {
             rr_depth: 5,
             hide_emitters: false,
             light_sampler: crate::light::LightSamplerKind::default(),
+            split_specular: true,
         }
     }
 }
@@ -44,4 +48,42 @@ pub enum IntegratorKind {
     Path,
     /// Volumetric path tracer (null-scattering formulation).
     Volpath,
+}
+
+/// The lobe a path vertex continues with, and the delta reflection it splits off (see
+/// `volpath`'s *Splitting*).
+pub(crate) struct LobeChoice {
+    /// The sample this path follows.
+    pub sample: crate::bsdf::BsdfSample,
+    /// Factor of its weight f·|cos θ|/pdf: 1 − P where the reflection (probability P) was
+    /// split off, else 1. Its `pdf` stays the choice's, as MIS needs.
+    pub weight: f32,
+    /// The reflection to follow as a branch, with P in its `pdf`.
+    pub branch: Option<crate::bsdf::BsdfSample>,
+}
+
+impl LobeChoice {
+    /// Sample `bsdf` for `wo` with (`uc`, `u`), or split where `split` allows and the BSDF
+    /// has a delta reflection beside another lobe; `None` where nothing continues.
+    pub(crate) fn new(
+        bsdf: &crate::bsdf::Bsdf,
+        wo: crate::math::Vec3,
+        uc: f32,
+        u: crate::math::Vec2,
+        split: bool,
+    ) -> Option<Self> {
+        let mode = crate::bsdf::TransportMode::Radiance;
+        if split && let Some((reflection, other)) = bsdf.split_lobes(wo, u, mode) {
+            return Some(Self {
+                sample: other,
+                weight: 1.0 - reflection.pdf,
+                branch: Some(reflection),
+            });
+        }
+        Some(Self {
+            sample: bsdf.sample_f(wo, uc, u, mode)?,
+            weight: 1.0,
+            branch: None,
+        })
+    }
 }

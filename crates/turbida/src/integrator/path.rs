@@ -1,6 +1,7 @@
 //! The unidirectional path tracer: next-event estimation with multiple importance sampling
 //! (Veach 1997, ch. 9; pbrt-v4 `PathIntegrator::Li`) and Russian roulette.
 
+use super::LobeChoice;
 use crate::bsdf::TransportMode;
 use crate::light::LightSampleContext;
 use crate::math::{Frame, Ray, offset_ray_origin};
@@ -13,7 +14,7 @@ use crate::spectrum::{SampledSpectrum, SampledWavelengths};
 /// clip), at wavelengths `wl`.
 pub fn path_li(
     scene: &Scene,
-    mut ray: Ray,
+    ray: Ray,
     t_max: f32,
     wl: &SampledWavelengths,
     sampler: &mut Sampler,
@@ -22,20 +23,65 @@ pub fn path_li(
     if scene.integrator.max_depth == 0 {
         return SampledSpectrum::ZERO;
     }
+    let start = PathState {
+        ray,
+        t_max,
+        beta: SampledSpectrum::ONE,
+        depth: 0,
+        specular_bounce: true,
+        prev_ctx: LightSampleContext {
+            p: ray.o,
+            n: crate::math::Vec3::ZERO,
+        },
+        prev_bsdf_pdf: 0.0,
+        eta_scale: 1.0,
+        may_split: scene.integrator.split_specular,
+        survive: 1.0,
+    };
+    trace(scene, wl, sampler, start)
+}
+
+/// The state of a path between two vertices, so that it can branch (the splitting of
+/// `volpath`, whose module documentation has the details and measurements).
+#[derive(Clone, Copy)]
+struct PathState {
+    ray: Ray,
+    t_max: f32,
+    beta: SampledSpectrum,
+    /// Number of scattering vertices so far; a vertex found after `depth` bounces closes a
+    /// path of `depth + 1` segments.
+    depth: u32,
+    specular_bounce: bool,
+    prev_ctx: LightSampleContext,
+    prev_bsdf_pdf: f32,
+    eta_scale: f32,
+    /// The path may still split at a smooth dielectric (before its first vertex).
+    may_split: bool,
+    /// Probability with which the path survives its first vertex (< 1 for a branch).
+    survive: f32,
+}
+
+/// Follow one path (or branch) from `start`.
+fn trace(
+    scene: &Scene,
+    wl: &SampledWavelengths,
+    sampler: &mut Sampler,
+    start: PathState,
+) -> SampledSpectrum {
     let settings = &scene.integrator;
     let mut l = SampledSpectrum::ZERO;
-    let mut beta = SampledSpectrum::ONE;
-    // Number of scattering vertices so far; a vertex found after `depth` bounces closes a
-    // path of `depth + 1` segments.
-    let mut depth: u32 = 0;
-    let mut specular_bounce = true;
-    let mut prev_ctx = LightSampleContext {
-        p: ray.o,
-        n: crate::math::Vec3::ZERO,
-    };
-    let mut prev_bsdf_pdf = 0.0f32;
-    let mut eta_scale = 1.0f32;
-    let mut t_max = t_max;
+    let PathState {
+        mut ray,
+        mut t_max,
+        mut beta,
+        mut depth,
+        mut specular_bounce,
+        mut prev_ctx,
+        mut prev_bsdf_pdf,
+        mut eta_scale,
+        mut may_split,
+        mut survive,
+    } = start;
     let n_lights = scene.lights.len();
 
     loop {
@@ -85,6 +131,16 @@ pub fn path_li(
                     l += beta * le * w;
                 }
             }
+        }
+
+        // A branch's first vertex, after its emission: Russian roulette with the
+        // probability the lobe had.
+        if survive < 1.0 {
+            if sampler.get_1d() >= survive {
+                break;
+            }
+            beta /= survive;
+            survive = 1.0;
         }
 
         let material = &scene.materials[info.material as usize];
@@ -149,14 +205,39 @@ pub fn path_li(
         // Continue the path by sampling the BSDF.
         let uc = sampler.get_1d();
         let u = sampler.get_2d();
-        let Some(bs) = bsdf.sample_f(wo, uc, u, TransportMode::Radiance) else {
+        let Some(choice) = LobeChoice::new(&bsdf, wo, uc, u, may_split && depth == 0) else {
             break;
         };
+        if let Some(refl) = choice.branch {
+            // Splitting (`volpath`'s module documentation): the reflection as a branch with
+            // weight f·|cos θ| on a stream of its own; this path takes the other lobe.
+            may_split = false;
+            let wi = frame.to_world(refl.wi);
+            let branch = PathState {
+                ray: Ray::new(offset_ray_origin(hit.p, hit.ng, wi), wi),
+                t_max: f32::INFINITY,
+                beta: beta * refl.f * refl.wi.z.abs(),
+                depth: depth + 1,
+                specular_bounce: true,
+                prev_ctx: LightSampleContext {
+                    p: hit.p,
+                    n: hit.ns,
+                },
+                prev_bsdf_pdf: refl.pdf,
+                eta_scale,
+                may_split: false,
+                survive: refl.pdf,
+            };
+            if !branch.beta.is_zero() {
+                l += trace(scene, wl, &mut sampler.fork(), branch);
+            }
+        }
+        let (bs, split_weight) = (choice.sample, choice.weight);
         if bs.pdf <= 0.0 || bs.f.is_zero() {
             break;
         }
         let wi_world = frame.to_world(bs.wi);
-        beta *= bs.f * (bs.wi.z.abs() / bs.pdf);
+        beta *= bs.f * (bs.wi.z.abs() / bs.pdf * split_weight);
         specular_bounce = bs.flags.is_specular();
         prev_bsdf_pdf = bs.pdf;
         prev_ctx = LightSampleContext {

@@ -13,9 +13,36 @@
 //! BSDF is an index-matched boundary; the straight-through part of `thindielectric` is also
 //! a null event (no new vertex, not counted in `max_depth`), and shadow rays cross both,
 //! weighted by the surface's null transmittance (Mitsuba `eval_null_transmission`).
+//!
+//! # Splitting
+//! Where a camera path meets a delta reflection beside another lobe (`dielectric`,
+//! `thindielectric`, the coating of `plastic`) before any real vertex, it follows both
+//! lobes instead of choosing one with the probability P of the reflection
+//! (`split_specular`, on by default; pbrt-v3's Whitted-style splitting, "branched" tracing
+//! in Cycles): the other lobe as itself, with its weight times 1 − P, and the reflection as
+//! a branch with its own sample stream ([`Sampler::fork`]) and weight f·|cos θ|. The branch
+//! plays Russian roulette at its first vertex with probability P, so what costs a whole
+//! path — the branch's continuation — happens as often as before, while its first segment,
+//! the environment or emitter seen in the reflection, is counted every time.
+//! Choosing the lobe by the coin is what made glass spheres under a bright environment
+//! noisy: the rare reflection of a window carries L/R. Measured on Mitsuba's peer scenes
+//! (64², 64 spp, 6 seeds, MSE against 2048-spp references; instructions at 32², 15 spp):
+//!
+//! | scene | MSE | instructions |
+//! |---|---|---|
+//! | homo_obj_inside_medium | −41 % | +9 % |
+//! | surf_area_light (a plastic sphere) | −41 % | +8 % |
+//! | homo_area_light | −30 % | +3 % |
+//! | homo_emitter_inside_medium | −22 % | +8 % |
+//! | homo_dielectric_envmap | −11 % | +9 % |
+//!
+//! On obj_inside, following the branch without roulette gave −45 % for +33 %, and splitting
+//! at every crossing before the first real vertex (the sphere's far side too) −53 % for
+//! +91 %.
 
 use std::ops::ControlFlow;
 
+use super::LobeChoice;
 use crate::accel::{Aggregate, ClosestHit, SegmentHits};
 use crate::bsdf::{BsdfFlags, TransportMode};
 use crate::light::LightSampleContext;
@@ -64,7 +91,7 @@ fn shadow_roulette(
 /// Radiance along a camera ray with the null-scattering volumetric path tracer.
 pub fn volpath_li(
     scene: &Scene,
-    mut ray: Ray,
+    ray: Ray,
     t_max: f32,
     wl: &SampledWavelengths,
     sampler: &mut Sampler,
@@ -73,25 +100,103 @@ pub fn volpath_li(
     if scene.integrator.max_depth == 0 {
         return SampledSpectrum::ZERO;
     }
+    let start = PathState {
+        ray,
+        t_max,
+        beta: SampledSpectrum::ONE,
+        r_u: SampledSpectrum::ONE,
+        r_l: SampledSpectrum::ONE,
+        depth: 0,
+        specular_bounce: false,
+        eta_scale: 1.0,
+        medium: scene.camera_medium,
+        prev_ctx: LightSampleContext {
+            p: ray.o,
+            n: Vec3::ZERO,
+        },
+        may_split: scene.integrator.split_specular,
+        survive: 1.0,
+    };
+    trace(scene, wl, sampler, start)
+}
+
+/// The state of a path between two vertices: what [`trace`] carries from one vertex to the
+/// next, so that a path can branch (see *Splitting* in the module documentation).
+#[derive(Clone, Copy)]
+struct PathState {
+    /// The ray to the next vertex, and how far it may go.
+    ray: Ray,
+    t_max: f32,
+    /// Throughput β and the spectral-MIS ratios r_u (unidirectional) and r_l (light
+    /// sampling) of pbrt-v4's `VolPathIntegrator`.
+    beta: SampledSpectrum,
+    r_u: SampledSpectrum,
+    r_l: SampledSpectrum,
+    /// Real scattering vertices so far (null events do not count).
+    depth: u32,
+    /// The last real vertex was a delta lobe: an emitter hit next takes no MIS weight.
+    specular_bounce: bool,
+    /// Product of η² over refractions, for Russian roulette.
+    eta_scale: f32,
+    medium: Option<u32>,
+    /// The last real vertex, the reference of MIS for emitters found by BSDF or phase
+    /// sampling.
+    prev_ctx: LightSampleContext,
+    /// The path may still split at a smooth dielectric (a camera path before its first
+    /// real vertex).
+    may_split: bool,
+    /// Probability with which the path survives its first vertex (1 except for a branch,
+    /// see [`BranchSplit`]).
+    survive: f32,
+}
+
+/// Russian roulette of a branch at its first vertex (see *Splitting* in the module documentation): `false` ends it;
+/// a survivor's throughput is divided by the survival probability, once.
+fn branch_roulette(survive: &mut f32, beta: &mut SampledSpectrum, rng: &mut Pcg32) -> bool {
+    if *survive >= 1.0 {
+        return true;
+    }
+    if rng.uniform() >= *survive {
+        return false;
+    }
+    *beta /= *survive;
+    *survive = 1.0;
+    true
+}
+
+/// Follow one path (or branch) from `start`; returns its radiance estimate.
+fn trace(
+    scene: &Scene,
+    wl: &SampledWavelengths,
+    sampler: &mut Sampler,
+    start: PathState,
+) -> SampledSpectrum {
     let settings = &scene.integrator;
     let max_depth = settings.max_depth;
     let mut l = SampledSpectrum::ZERO;
-    let mut beta = SampledSpectrum::ONE;
-    let mut r_u = SampledSpectrum::ONE;
-    let mut r_l = SampledSpectrum::ONE;
-    let mut depth: u32 = 0;
-    let mut specular_bounce = false;
-    let mut eta_scale = 1.0f32;
-    let mut medium = scene.camera_medium;
-    let mut prev_ctx = LightSampleContext {
-        p: ray.o,
-        n: Vec3::ZERO,
-    };
-    let mut t_max = t_max;
+    let PathState {
+        mut ray,
+        mut t_max,
+        mut beta,
+        mut r_u,
+        mut r_l,
+        mut depth,
+        mut specular_bounce,
+        mut eta_scale,
+        mut medium,
+        mut prev_ctx,
+        mut may_split,
+        mut survive,
+    } = start;
     let mut rng = sampler.rng();
     let n_lights = scene.lights.len();
 
-    loop {
+    for segment in 0u32.. {
+        // A branch that reached its first vertex in a medium (or crossed a null boundary)
+        // plays its roulette before going on.
+        if segment > 0 && !branch_roulette(&mut survive, &mut beta, &mut rng) {
+            return l;
+        }
         // The next surface, found only as far as the flight needs it; its SurfaceHit is built
         // only if the flight reaches it.
         let mut surface = LazySurface::new(&scene.aggregate, ray, t_max);
@@ -284,6 +389,10 @@ pub fn volpath_li(
             }
         }
 
+        // A branch's first surface vertex, after its emission: see *Splitting* in the module documentation.
+        if !branch_roulette(&mut survive, &mut beta, &mut rng) {
+            return l;
+        }
         if material.is_null() {
             // Index-matched boundary: same direction, possibly a new medium.
             medium = medium_after(info, medium, ray.d, hit.ng);
@@ -314,9 +423,39 @@ pub fn volpath_li(
         // ---- BSDF sampling -----------------------------------------------------------------
         let uc = sampler.get_1d();
         let u = sampler.get_2d();
-        let Some(bs) = bsdf.sample_f(wo, uc, u, TransportMode::Radiance) else {
+        let Some(choice) =
+            LobeChoice::new(&bsdf, wo, uc, u, may_split && depth == 0 && can_scatter)
+        else {
             break;
         };
+        if let Some(refl) = choice.branch {
+            // Splitting (module documentation): the reflection as a branch of its own with
+            // weight f·|cos θ|, on its own sample stream; this path takes the other lobe.
+            may_split = false;
+            let wi = frame.to_world(refl.wi);
+            let branch = PathState {
+                ray: Ray::new(offset_ray_origin(hit.p, hit.ng, wi), wi),
+                t_max: f32::INFINITY,
+                beta: beta * refl.f * refl.wi.z.abs(),
+                r_u,
+                // After a delta lobe r_l is not read before the next real vertex sets it.
+                r_l: r_u,
+                depth: depth + 1,
+                specular_bounce: true,
+                eta_scale,
+                medium,
+                prev_ctx: LightSampleContext {
+                    p: hit.p,
+                    n: hit.ns,
+                },
+                may_split: false,
+                survive: refl.pdf,
+            };
+            if !branch.beta.is_zero() {
+                l += trace(scene, wl, &mut sampler.fork(), branch);
+            }
+        }
+        let (bs, split_weight) = (choice.sample, choice.weight);
         if bs.pdf <= 0.0 || bs.f.is_zero() {
             break;
         }
@@ -328,7 +467,7 @@ pub fn volpath_li(
             }
             depth += 1;
         }
-        beta *= bs.f * (bs.wi.z.abs() / bs.pdf);
+        beta *= bs.f * (bs.wi.z.abs() / bs.pdf * split_weight);
         if is_null_event {
             // Straight through (thin dielectric): the previous real vertex stays the MIS
             // reference, as for a null boundary.

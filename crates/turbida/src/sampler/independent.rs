@@ -19,6 +19,14 @@ impl IndependentSampler {
             rng: Pcg32::new(0, 0),
         }
     }
+    /// Already started on the stream `state` (see [`super::Sampler::fork`]).
+    #[must_use]
+    pub fn from_stream(state: u64) -> Self {
+        Self {
+            seed: 0,
+            rng: Pcg32::new(mix64(state), 0xb4a9c),
+        }
+    }
     /// Reseed for one pixel sample.
     pub fn start_pixel_sample(&mut self, x: u32, y: u32, index: u32) {
         let h = mix64(u64::from(x) | u64::from(y) << 32);

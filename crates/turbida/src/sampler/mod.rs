@@ -46,6 +46,19 @@ impl Sampler {
     }
 }
 
+impl Sampler {
+    /// An independent sampler on a fresh stream drawn from this one (two of its
+    /// dimensions), for a branch of a path: the branch may take any number of samples while
+    /// this sampler keeps its dimension layout.
+    pub fn fork(&mut self) -> Sampler {
+        let a = self.get_1d().to_bits();
+        let b = self.get_1d().to_bits();
+        Sampler::Independent(IndependentSampler::from_stream(
+            u64::from(a) << 32 | u64::from(b),
+        ))
+    }
+}
+
 /// 64-bit mix (splitmix64 finaliser), used to derive per-pixel seeds.
 #[must_use]
 pub fn mix64(mut z: u64) -> u64 {

@@ -352,6 +352,7 @@ impl Builder<'_> {
             rr_depth: d.rr_depth as u32,
             hide_emitters: d.hide_emitters,
             light_sampler: d.light_sampler,
+            split_specular: d.split_specular,
         })
     }
 

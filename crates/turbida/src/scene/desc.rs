@@ -644,6 +644,9 @@ pub struct PathDesc {
     /// `"uniform"` (Mitsuba's); see `light::LightSampler`.
     #[serde(default)]
     pub light_sampler: crate::light::LightSamplerKind,
+    /// Follow both lobes of the first smooth dielectric a camera path meets.
+    #[serde(default = "d_true")]
+    pub split_specular: bool,
 }
 
 /// `moment`.
