@@ -10,6 +10,7 @@ use super::{BsdfFlags, BsdfSample};
 use crate::math::{INV_PI, Vec2, Vec3};
 use crate::sampling::{cosine_hemisphere_pdf, sample_cosine_hemisphere};
 use crate::spectrum::SampledSpectrum;
+use rayon::prelude::*;
 use std::sync::Arc;
 
 /// Resolution of the transmittance table in cos θ (Mitsuba `MI_ROUGH_TRANSMITTANCE_RES`).
@@ -63,11 +64,23 @@ impl RoughPlasticTables {
     pub fn new(distr: &MicrofacetDistribution, eta: f32) -> Self {
         let mu = |i: usize| (i as f32 / (TRANSMITTANCE_RES - 1) as f32).max(1e-6);
         let dir = |mu: f32| Vec3::new((1.0 - mu * mu).max(0.0).sqrt(), 0.0, mu);
-        let external_transmittance =
-            std::array::from_fn(|i| directional_albedo(distr, dir(mu(i)), eta, true));
+        // 2 × 64 directions of 64² quadrature points each, about 0.25 s on one core: the
+        // directions in parallel (each value is computed alone, then summed in order, so the
+        // tables do not depend on the thread count).
+        let albedos: Vec<(f32, f32)> = (0..TRANSMITTANCE_RES)
+            .into_par_iter()
+            .map(|i| {
+                let wi = dir(mu(i));
+                (
+                    directional_albedo(distr, wi, eta, true),
+                    directional_albedo(distr, wi, 1.0 / eta, false),
+                )
+            })
+            .collect();
+        let external_transmittance = std::array::from_fn(|i| albedos[i].0);
         let internal_reflectance = 2.0
             * (0..TRANSMITTANCE_RES)
-                .map(|i| directional_albedo(distr, dir(mu(i)), 1.0 / eta, false) * mu(i))
+                .map(|i| albedos[i].1 * mu(i))
                 .sum::<f32>()
             / TRANSMITTANCE_RES as f32;
         Self {
