@@ -160,13 +160,13 @@ fn trace(
         }
         let bsdf = material.bsdf(hit.uv, wl);
         let flags = bsdf.flags();
+        // The light-sampling context of this vertex, for its own next-event estimation and
+        // for the MIS weight of an emitter its BSDF sample finds (the same in both).
+        let surface_ctx = LightSampleContext::surface(hit.p, hit.ns, -ray.d, flags);
 
         // Next-event estimation.
         if n_lights > 0 && flags.is_non_specular() {
-            let ctx = LightSampleContext {
-                p: hit.p,
-                n: hit.ns,
-            };
+            let ctx = surface_ctx;
             let chosen = scene.light_sampler.sample(ctx.p, sampler.get_1d());
             let u_light = sampler.get_2d();
             let uc = sampler.get_1d();
@@ -219,10 +219,7 @@ fn trace(
                 beta: beta * refl.f * refl.wi.z.abs(),
                 depth: depth + 1,
                 specular_bounce: true,
-                prev_ctx: LightSampleContext {
-                    p: hit.p,
-                    n: hit.ns,
-                },
+                prev_ctx: surface_ctx,
                 prev_bsdf_pdf: refl.pdf,
                 eta_scale,
                 may_split: false,
@@ -240,10 +237,7 @@ fn trace(
         beta *= bs.f * (bs.wi.z.abs() / bs.pdf * split_weight);
         specular_bounce = bs.flags.is_specular();
         prev_bsdf_pdf = bs.pdf;
-        prev_ctx = LightSampleContext {
-            p: hit.p,
-            n: hit.ns,
-        };
+        prev_ctx = surface_ctx;
         if bs.flags.contains(crate::bsdf::BsdfFlags::TRANSMISSION) {
             eta_scale *= bs.eta * bs.eta;
         }

@@ -406,14 +406,14 @@ fn trace(
         }
         let bsdf = material.bsdf(hit.uv, wl);
         let flags = bsdf.flags();
+        // The light-sampling context of this vertex, for its own next-event estimation and
+        // for the MIS weight of an emitter its BSDF sample finds (the same in both).
+        let surface_ctx = LightSampleContext::surface(hit.p, hit.ns, -ray.d, flags);
 
         // ---- Next-event estimation at a surface (needs a vertex that can still scatter) --------
         let can_scatter = depth + 2 <= max_depth;
         if can_scatter && n_lights > 0 && flags.is_non_specular() {
-            let ctx = LightSampleContext {
-                p: hit.p,
-                n: hit.ns,
-            };
+            let ctx = surface_ctx;
             l += sample_ld_surface(
                 scene, &ctx, &hit, info, medium, wl, sampler, &mut rng, beta, r_u, &bsdf, &frame,
                 wo,
@@ -444,10 +444,7 @@ fn trace(
                 specular_bounce: true,
                 eta_scale,
                 medium,
-                prev_ctx: LightSampleContext {
-                    p: hit.p,
-                    n: hit.ns,
-                },
+                prev_ctx: surface_ctx,
                 may_split: false,
                 survive: refl.pdf,
             };
@@ -474,10 +471,7 @@ fn trace(
         } else {
             r_l = r_u / bs.pdf;
             specular_bounce = bs.flags.is_specular();
-            prev_ctx = LightSampleContext {
-                p: hit.p,
-                n: hit.ns,
-            };
+            prev_ctx = surface_ctx;
         }
         if bs.flags.contains(BsdfFlags::TRANSMISSION) {
             eta_scale *= bs.eta * bs.eta;

@@ -57,6 +57,10 @@ pub struct EnvMap {
     /// Sampling density over the patches between texel centres, shifted by ½ texel in u
     /// (see `new`).
     distribution: PiecewiseConstant2D,
+    /// Per render-space axis (+x, −x, +y, −y, +z, −z): the distribution times the clamped
+    /// cosine to it (plus [`HEMISPHERE_FLOOR`]), for points lit from that hemisphere only;
+    /// empty for maps of more than [`HEMISPHERE_MAX_CELLS`] cells.
+    hemispheres: Vec<PiecewiseConstant2D>,
     /// Mean luminance over the sphere, for light selection.
     mean_luminance: f32,
     /// Radius of the scene's bounding sphere, set by `Light::preprocess`.
@@ -133,6 +137,30 @@ impl EnvMap {
             * width as f32;
         let mean_luminance = func.iter().sum::<f32>() / sin_sum.max(f32::MIN_POSITIVE);
         let distribution = PiecewiseConstant2D::new(&func, width, nv)?;
+        let hemispheres = if width * nv <= HEMISPHERE_MAX_CELLS {
+            let m_inv = to_world.m_inv;
+            AXES.iter()
+                .map(|&axis| {
+                    let a = m_inv.transform_vector3(axis).normalize();
+                    let mut f = func.clone();
+                    for j in 0..nv {
+                        for i in 0..width {
+                            // The patch's centre direction (the grid is shifted by half a
+                            // texel, see `sample_li`).
+                            let uv = Vec2::new(
+                                ((i as f32 + 1.0) / width as f32).rem_euclid(1.0),
+                                (j as f32 + 0.5) / nv as f32,
+                            );
+                            let cos = equirect_direction(uv).dot(a);
+                            f[j * width + i] *= cos.max(0.0) + HEMISPHERE_FLOOR;
+                        }
+                    }
+                    PiecewiseConstant2D::new(&f, width, nv)
+                })
+                .collect::<Result<Vec<_>, _>>()?
+        } else {
+            Vec::new()
+        };
         let texels = rgb
             .into_iter()
             .map(|c| match Spectrum::from_rgb(c, RgbKind::Illuminant) {
@@ -147,6 +175,7 @@ impl EnvMap {
             scale,
             to_world,
             distribution,
+            hemispheres,
             mean_luminance,
             scene_radius: 1.0,
         })
@@ -228,7 +257,7 @@ impl EnvMap {
         if self.distribution.integral() <= 0.0 {
             return None;
         }
-        let (p, pdf_map) = self.distribution.sample_continuous(u);
+        let (p, pdf_map) = self.distribution_for(ctx.n).sample_continuous(u);
         // Undo the half-texel shift of the sampling grid.
         let uu = p.x + 0.5 / self.width as f32;
         let uv = Vec2::new(if uu >= 1.0 { uu - 1.0 } else { uu }, p.y);
@@ -248,7 +277,9 @@ impl EnvMap {
         })
     }
 
-    pub(super) fn pdf_li(&self, wi: Vec3) -> f32 {
+    /// Density of [`Self::sample_li`] at `wi` for a point lit from the hemisphere of `n`
+    /// (see [`LightSampleContext::n`]).
+    pub(super) fn pdf_li(&self, n: Vec3, wi: Vec3) -> f32 {
         let Some(d) = self.to_local(wi) else {
             return 0.0;
         };
@@ -262,9 +293,51 @@ impl EnvMap {
         }
         let uv = equirect_uv(d);
         let up = (uv.x - 0.5 / self.width as f32).rem_euclid(1.0);
-        self.distribution.pdf(Vec2::new(up, uv.y)) / (2.0 * PI * PI * sin_theta)
+        self.distribution_for(n).pdf(Vec2::new(up, uv.y)) / (2.0 * PI * PI * sin_theta)
+    }
+
+    /// The distribution for a point lit from the hemisphere of `n`: the axis's cosine-
+    /// weighted one where `n` lies within [`AXIS_ALIGNED`] of a render-space axis (floors,
+    /// walls), else the whole map's. Next-event estimation on a floor under a sky then
+    /// spends no samples below the horizon, where its BSDF is 0 (homo_null_envmap, whose
+    /// museum map has 26 % of its sampling mass below the horizon: MSE −12 %, 64², 64 spp,
+    /// 6 seeds); the floor keeps every direction sampled, so a normal a little off the axis,
+    /// or a surface lit from the other side, stays unbiased.
+    fn distribution_for(&self, n: Vec3) -> &PiecewiseConstant2D {
+        if self.hemispheres.is_empty() {
+            return &self.distribution;
+        }
+        let k = if n.x.abs() >= AXIS_ALIGNED {
+            usize::from(n.x < 0.0)
+        } else if n.y.abs() >= AXIS_ALIGNED {
+            2 + usize::from(n.y < 0.0)
+        } else if n.z.abs() >= AXIS_ALIGNED {
+            4 + usize::from(n.z < 0.0)
+        } else {
+            return &self.distribution;
+        };
+        &self.hemispheres[k]
     }
 }
+
+/// The render-space axes of [`EnvMap`]'s hemisphere distributions.
+const AXES: [Vec3; 6] = [
+    Vec3::X,
+    Vec3::NEG_X,
+    Vec3::Y,
+    Vec3::NEG_Y,
+    Vec3::Z,
+    Vec3::NEG_Z,
+];
+/// A unit normal whose component along an axis is at least this (within 2.6°) uses the
+/// axis's hemisphere distribution.
+const AXIS_ALIGNED: f32 = 0.999;
+/// Added to the clamped cosine of a hemisphere distribution, so that it samples every
+/// direction the whole map does: 0.02 and 0.005 gave the same MSE on homo_null_envmap.
+const HEMISPHERE_FLOOR: f32 = 0.02;
+/// Largest map (in sampling cells) that gets the six hemisphere distributions (6 × 4 bytes
+/// per cell and their marginals: 3 MB at this size, a 512 × 256 map).
+const HEMISPHERE_MAX_CELLS: usize = 512 * 256;
 
 #[cfg(test)]
 mod tests {
@@ -359,26 +432,85 @@ mod tests {
             .collect()
     }
 
+    /// Midpoint points per bin side for the χ² expected counts.
+    const CHI2_SUBDIVISIONS: usize = 32;
+
+    /// Lit from every direction (a medium point), from above (a floor), from −x (a wall),
+    /// and from a normal within [`AXIS_ALIGNED`] of +z.
+    const CONTEXT_NORMALS: [Vec3; 4] = [
+        Vec3::ZERO,
+        Vec3::Y,
+        Vec3::NEG_X,
+        Vec3::new(0.0, 0.03, 0.99955),
+    ];
+
     #[test]
     fn chi2_sample_li_vs_pdf_li() {
         let (w, h) = (16, 8);
         let rot = Transform::rotate(Vec3::new(0.3, 1.0, -0.2), 70.0);
         let env = Light::EnvMap(EnvMap::new(w, h, spot_map(w, h), 1.5, rot).unwrap());
-        let ctx = LightSampleContext {
-            p: Vec3::new(0.1, 0.2, 0.3),
-            n: Vec3::ZERO,
+        for n in CONTEXT_NORMALS {
+            let ctx = LightSampleContext {
+                p: Vec3::new(0.1, 0.2, 0.3),
+                n,
+            };
+            // The density is constant per map cell and jumps between cells (the spot, and by
+            // up to 6× across a hemisphere's horizon): the default 8² midpoint points per bin
+            // misplaced enough expected counts to fail (p = 7e-5 and 6e-10 at n = +y and
+            // near +z, 0.04 for the whole map); 32² integrate them (p ≥ 0.04).
+            let t = Chi2Test::new(SphericalDomain, RES, N_SAMPLES, SEED)
+                .with_subdivisions(CHI2_SUBDIVISIONS);
+            let r = t.run(
+                |u| env.sample_li(&ctx, u, 0.5, &wl()).map(|s| s.wi),
+                |wi| env.pdf_li(&ctx, wi, Vec3::ZERO, Vec3::ZERO),
+            );
+            assert!(
+                (r.pdf_integral - 1.0).abs() < 1e-2,
+                "n = {n}: ∫pdf = {}",
+                r.pdf_integral
+            );
+            r.assert_pass(ALPHA, &format!("envmap sample_li, n = {n}"));
+        }
+    }
+
+    /// A hemisphere distribution puts below the horizon no more than its floor's share, and
+    /// a map too large for them, or a normal off the axes, keeps the whole map's.
+    #[test]
+    fn hemisphere_distributions_avoid_the_far_side() {
+        /// Samples drawn per case.
+        const N: usize = 20_000;
+        let (w, h) = (32, 16);
+        let map = vec![[1.0; 3]; w * h];
+        let env = EnvMap::new(w, h, map, 1.0, Transform::IDENTITY).unwrap();
+        let below = |n: Vec3| {
+            let ctx = LightSampleContext { p: Vec3::ZERO, n };
+            let mut rng = crate::sampling::Pcg32::new(SEED, 7);
+            (0..N)
+                .filter_map(|_| env.sample_li(&ctx, rng.uniform2(), &wl()))
+                .filter(|s| s.wi.dot(n) < 0.0)
+                .count() as f64
+                / N as f64
         };
-        let t = Chi2Test::new(SphericalDomain, RES, N_SAMPLES, SEED);
-        let r = t.run(
-            |u| env.sample_li(&ctx, u, 0.5, &wl()).map(|s| s.wi),
-            |wi| env.pdf_li(&ctx, wi, Vec3::ZERO, Vec3::ZERO),
-        );
+        // A uniform map: half the sphere is below; the floor's share is
+        // 2·0.02/(π/2·… ) ≈ 0.02·4π / (π + 0.02·4π) ≈ 7 %.
+        for n in [Vec3::Y, Vec3::NEG_Y, Vec3::X, Vec3::NEG_Z] {
+            let f = below(n);
+            assert!(f < 0.1, "n = {n}: {f} of the samples below the horizon");
+        }
+        let f = below(Vec3::new(0.6, 0.8, 0.0));
         assert!(
-            (r.pdf_integral - 1.0).abs() < 1e-2,
-            "∫pdf = {}",
-            r.pdf_integral
+            (f - 0.5).abs() < 0.03,
+            "off-axis normal: {f} below, expected ½"
         );
-        r.assert_pass(ALPHA, "envmap sample_li");
+        let big = EnvMap::new(
+            1024,
+            257,
+            vec![[1.0; 3]; 1024 * 257],
+            1.0,
+            Transform::IDENTITY,
+        )
+        .unwrap();
+        assert!(big.hemispheres.is_empty() && env.hemispheres.len() == 6);
     }
 
     #[test]
@@ -386,12 +518,12 @@ mod tests {
         let (w, h) = (16, 8);
         let env =
             Light::EnvMap(EnvMap::new(w, h, spot_map(w, h), 1.0, Transform::IDENTITY).unwrap());
-        let ctx = LightSampleContext {
-            p: Vec3::ZERO,
-            n: Vec3::ZERO,
-        };
         let mut rng = crate::sampling::Pcg32::new(SEED, 1);
-        for _ in 0..500 {
+        for i in 0..2000 {
+            let ctx = LightSampleContext {
+                p: Vec3::ZERO,
+                n: CONTEXT_NORMALS[i % CONTEXT_NORMALS.len()],
+            };
             let s = env.sample_li(&ctx, rng.uniform2(), 0.5, &wl()).unwrap();
             let pdf = env.pdf_li(&ctx, s.wi, Vec3::ZERO, Vec3::ZERO);
             assert!(
@@ -412,7 +544,7 @@ mod tests {
             n: Vec3::ZERO,
         };
         assert!(env.sample_li(&ctx, Vec2::splat(0.5), &wl()).is_none());
-        assert_eq!(env.pdf_li(Vec3::X), 0.0);
+        assert_eq!(env.pdf_li(Vec3::ZERO, Vec3::X), 0.0);
         let id = Transform::IDENTITY;
         assert!(
             EnvMap::new(0, 2, vec![], 1.0, id)

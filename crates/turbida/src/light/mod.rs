@@ -30,8 +30,27 @@ use crate::spectrum::{SampledSpectrum, SampledWavelengths};
 pub struct LightSampleContext {
     /// Reference point.
     pub p: Vec3,
-    /// Surface normal there; the zero vector inside media.
+    /// The normal of the hemisphere that light can reach the point from, where only one can
+    /// (a surface whose BSDF only reflects: its shading normal turned to the viewer's side);
+    /// the zero vector in media and on surfaces that transmit. Environment maps sample that
+    /// hemisphere ([`EnvMap`]).
     pub n: Vec3,
+}
+
+impl LightSampleContext {
+    /// The context of surface point `p` with shading normal `ns`, seen from `wo` (towards
+    /// the viewer), for a BSDF with lobes `flags`.
+    #[must_use]
+    pub fn surface(p: Vec3, ns: Vec3, wo: Vec3, flags: crate::bsdf::BsdfFlags) -> Self {
+        let n = if flags.contains(crate::bsdf::BsdfFlags::TRANSMISSION) {
+            Vec3::ZERO
+        } else if wo.dot(ns) < 0.0 {
+            -ns
+        } else {
+            ns
+        };
+        Self { p, n }
+    }
 }
 
 /// A light sample as seen from a reference point.
@@ -96,7 +115,7 @@ impl Light {
             Self::Directional(l) => l.pdf_li(wi),
             Self::Area(l) => l.pdf_li(ctx, p_hit, n_hit),
             Self::Constant(_) => crate::sampling::uniform_sphere_pdf(),
-            Self::EnvMap(l) => l.pdf_li(wi),
+            Self::EnvMap(l) => l.pdf_li(ctx.n, wi),
         }
     }
 
