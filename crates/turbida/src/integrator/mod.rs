@@ -23,8 +23,9 @@ pub struct IntegratorSettings {
     pub hide_emitters: bool,
     /// How next-event estimation chooses a light.
     pub light_sampler: crate::light::LightSamplerKind,
-    /// `volpath` and `path`: a camera path follows both lobes of the first smooth
-    /// dielectric it meets (see `volpath`'s *Splitting*).
+    /// `volpath` and `path`: a camera path follows both lobes of the first delta reflection
+    /// beside another lobe it meets (`dielectric`, `thindielectric`, `plastic`; see
+    /// `volpath`'s *Splitting*).
     pub split_specular: bool,
 }
 

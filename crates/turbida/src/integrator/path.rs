@@ -55,7 +55,7 @@ struct PathState {
     prev_ctx: LightSampleContext,
     prev_bsdf_pdf: f32,
     eta_scale: f32,
-    /// The path may still split at a smooth dielectric (before its first vertex).
+    /// The path may still split at a delta reflection (before its first vertex).
     may_split: bool,
     /// Probability with which the path survives its first vertex (< 1 for a branch).
     survive: f32,

@@ -142,16 +142,17 @@ struct PathState {
     /// The last real vertex, the reference of MIS for emitters found by BSDF or phase
     /// sampling.
     prev_ctx: LightSampleContext,
-    /// The path may still split at a smooth dielectric (a camera path before its first
+    /// The path may still split at a delta reflection (a camera path before its first
     /// real vertex).
     may_split: bool,
-    /// Probability with which the path survives its first vertex (1 except for a branch,
-    /// see [`BranchSplit`]).
+    /// Probability with which the path survives its first vertex (1 except for a branch;
+    /// see *Splitting* in the module documentation).
     survive: f32,
 }
 
-/// Russian roulette of a branch at its first vertex (see *Splitting* in the module documentation): `false` ends it;
-/// a survivor's throughput is divided by the survival probability, once.
+/// Russian roulette of a branch at its first vertex (see *Splitting* in the module
+/// documentation): `false` ends it; a survivor's throughput is divided by the survival
+/// probability, once.
 fn branch_roulette(survive: &mut f32, beta: &mut SampledSpectrum, rng: &mut Pcg32) -> bool {
     if *survive >= 1.0 {
         return true;
@@ -389,7 +390,8 @@ fn trace(
             }
         }
 
-        // A branch's first surface vertex, after its emission: see *Splitting* in the module documentation.
+        // A branch's first surface vertex, after its emission (see *Splitting* in the module
+        // documentation).
         if !branch_roulette(&mut survive, &mut beta, &mut rng) {
             return l;
         }

@@ -644,7 +644,8 @@ pub struct PathDesc {
     /// `"uniform"` (Mitsuba's); see `light::LightSampler`.
     #[serde(default)]
     pub light_sampler: crate::light::LightSamplerKind,
-    /// Follow both lobes of the first smooth dielectric a camera path meets.
+    /// Follow both lobes of the first dielectric, thindielectric or plastic a camera path
+    /// meets.
     #[serde(default = "d_true")]
     pub split_specular: bool,
 }
