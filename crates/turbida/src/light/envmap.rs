@@ -335,8 +335,9 @@ const AXIS_ALIGNED: f32 = 0.999;
 /// Added to the clamped cosine of a hemisphere distribution, so that it samples every
 /// direction the whole map does: 0.02 and 0.005 gave the same MSE on homo_null_envmap.
 const HEMISPHERE_FLOOR: f32 = 0.02;
-/// Largest map (in sampling cells) that gets the six hemisphere distributions (6 × 4 bytes
-/// per cell and their marginals: 3 MB at this size, a 512 × 256 map).
+/// Largest map (in sampling cells) that gets the six hemisphere distributions (each holds
+/// 12 bytes per cell: function, CDF and guide table; 9.4 MB for the six at this size, a
+/// 512 × 257 map).
 const HEMISPHERE_MAX_CELLS: usize = 512 * 256;
 
 #[cfg(test)]
