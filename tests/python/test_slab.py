@@ -40,6 +40,11 @@ Errors of the set-up, all far below the tolerance:
 * Adding-doubling error (64 quadrature points, delta-M): <= 3e-7 absolute (``R_err``/``T_err``
   in the JSON).
 
+The same set-up behind index-matched glass (``GLASS_CASES``: a ``dielectric`` of n = 1 on both
+sides instead of ``null``) checks the estimator volpath uses in media that no light is seen
+from: no shadow ray crosses the glass, so light arrives only along BSDF-sampled paths, and
+flights are tracked against sigma_s with absorption as a weight.
+
 Noise: each side is rendered K_SEEDS times (seeds 0..K-1) at the case's samples per pixel; the
 K x RES^2 pixel values are independent estimates (independent sampler, box filter: each sample
 lands in its own pixel only), so sigma = std(pixels) / sqrt(K RES^2). The per-seed means give
@@ -141,8 +146,28 @@ def envmaps(tmp_path_factory):
     return paths
 
 
-def slab_scene(env_file: str, albedo: float | None, tau: float, g: float, spp: int) -> dict:
-    """The scene dict. ``albedo=None``: no slab at all (the camera sees the map)."""
+# Index-matched glass: a dielectric of n = 1 on both sides refracts nothing and reflects
+# nothing, but it is not a null boundary, so no shadow ray crosses it and the medium is one
+# that no light is seen from: volpath then tracks its flights against sigma_s and carries
+# absorption as the weight exp(-sigma_a t) ("Absorption as a weight" in volpath.rs).
+INDEX_MATCHED_GLASS = {"type": "dielectric", "int_ior": 1.0, "ext_ior": 1.0}
+
+# (albedo, tau, g, N_SPP for R, N_SPP for T) rendered behind INDEX_MATCHED_GLASS; light
+# reaches the slab only through BSDF-sampled paths, so R of the forward-scattering case
+# needs many more samples.
+GLASS_CASES = [
+    (0.5, 4.0, 0.0, 4096, 4096),
+    (0.7, 2.0, 0.5, 8192, 2048),
+    (0.9, 1.0, 0.0, 4096, 2048),
+    (0.5, 1.0, 0.9, 65536, 1024),
+]
+
+
+def slab_scene(
+    env_file: str, albedo: float | None, tau: float, g: float, spp: int, bsdf: dict | None = None
+) -> dict:
+    """The scene dict. ``albedo=None``: no slab at all (the camera sees the map). ``bsdf``: the
+    slab's boundary (default ``null``)."""
     scene = {
         "type": "scene",
         "integrator": {"type": "volpath", "max_depth": -1, "rr_depth": 5},
@@ -169,15 +194,17 @@ def slab_scene(env_file: str, albedo: float | None, tau: float, g: float, spp: i
         scene["slab"] = {
             "type": "cube",
             "to_world": [{"scale": [HALF_WIDTH, THICKNESS / 2, HALF_WIDTH]}],
-            "bsdf": {"type": "null"},
+            "bsdf": bsdf or {"type": "null"},
             "interior": {"type": "ref", "id": "slab_medium"},
         }
     return scene
 
 
-def measure(env_file: str, albedo, tau: float, g: float, spp: int, k: int = K_SEEDS):
+def measure(
+    env_file: str, albedo, tau: float, g: float, spp: int, k: int = K_SEEDS, bsdf: dict | None = None
+):
     """(mean Y, sigma from the pixel spread, sigma from the per-seed means)."""
-    scene = turbida.load_dict(slab_scene(env_file, albedo, tau, g, spp))
+    scene = turbida.load_dict(slab_scene(env_file, albedo, tau, g, spp, bsdf))
     ys = []
     for seed in range(k):
         img = np.asarray(turbida.render(scene, spp=spp, seed=seed), dtype=np.float64)
@@ -198,7 +225,7 @@ def test_reference_file_covers_cases():
     refs = _refs()
     assert len(CASES) >= 12
     assert {0.0, 0.5, 0.9} <= {c[2] for c in CASES}
-    for a, tau, g, *_ in CASES:
+    for a, tau, g, *_ in CASES + GLASS_CASES:
         c = refs[(a, tau, g)]
         assert 0 < c["R"] and c["T"] >= math.exp(-tau) and c["R"] + c["T"] <= 1 + 1e-9
         assert c["R_err"] < 1e-4 * c["R"] and c["T_err"] < 1e-4 * c["T"]
@@ -237,12 +264,24 @@ def test_non_scattering_slab_gives_beer_lambert(envmaps):
 @pytest.mark.slow
 @pytest.mark.parametrize("case", CASES, ids=_case_id)
 def test_slab_matches_adding_doubling(envmaps, case):
+    check_slab(envmaps, case, None, "")
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("case", GLASS_CASES, ids=_case_id)
+def test_slab_behind_index_matched_glass_matches_adding_doubling(envmaps, case):
+    """The same slabs lit only through a boundary that stops shadow rays: the estimator of
+    media no light is seen from (absorption as a weight, no next-event estimation)."""
+    check_slab(envmaps, case, INDEX_MATCHED_GLASS, " behind index-matched glass")
+
+
+def check_slab(envmaps, case, bsdf: dict | None, label: str):
     a, tau, g, spp_r, spp_t = case
     ref = _refs()[(a, tau, g)]
     failures = []
     cols = []
     for side, spp in (("R", spp_r), ("T", spp_t)):
-        ours, sigma, sigma_seed = measure(envmaps[side], a, tau, g, spp)
+        ours, sigma, sigma_seed = measure(envmaps[side], a, tau, g, spp, bsdf=bsdf)
         ad = ref[side]
         tol = max(REL_TOL * ad, N_SIGMA * sigma)
         ok = abs(ours - ad) <= tol
@@ -252,5 +291,5 @@ def test_slab_matches_adding_doubling(envmaps, case):
         )
         if not ok:
             failures.append(f"{side}: ours {ours:.6f} ± {sigma:.6f}, AD {ad:.6f}, |diff| > tol {tol:.6f}")
-    print(f"slab a={a} tau={tau} g={g}: " + " | ".join(cols) + ("  PASS" if not failures else "  FAIL"))
-    assert not failures, f"a={a} tau={tau} g={g}: " + "; ".join(failures)
+    print(f"slab{label} a={a} tau={tau} g={g}: " + " | ".join(cols) + ("  PASS" if not failures else "  FAIL"))
+    assert not failures, f"a={a} tau={tau} g={g}{label}: " + "; ".join(failures)

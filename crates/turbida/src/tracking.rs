@@ -9,7 +9,7 @@
 //! the majorant transmittance `exp(−∫σ_maj)` for the others, as in pbrt-v4).
 
 use crate::math::{Ray, Vec3};
-use crate::medium::{Medium, MediumProperties};
+use crate::medium::{MajorantIter, Medium, MediumProperties};
 use crate::sampling::{Pcg32, sample_exponential};
 use crate::spectrum::{SampledSpectrum, SampledWavelengths};
 use std::ops::ControlFlow;
@@ -98,11 +98,44 @@ pub fn sample_t_maj_to_surface<P, S, G, F>(
     rng: &mut Pcg32,
     wl: &SampledWavelengths,
     medium: &Medium,
+    surface_before: S,
+    probe: G,
+    callback: F,
+) -> SampledSpectrum
+where
+    S: FnMut(f32) -> Option<f32>,
+    G: FnMut(Vec3) -> P,
+    F: FnMut(Vec3, &P, SampledSpectrum, SampledSpectrum, &mut Pcg32) -> ControlFlow<()>,
+{
+    sample_flight_to_surface(
+        ray,
+        t_max,
+        u,
+        rng,
+        |ray, t_max| medium.majorants(ray, t_max, wl),
+        surface_before,
+        probe,
+        callback,
+    )
+}
+
+/// [`sample_t_maj_to_surface`] against the segments `majorants(unit_ray, t_max)` gives
+/// instead of a medium's own: a flight may be tracked against a coefficient other than the
+/// medium's σ_maj (for a homogeneous medium, σs alone, with absorption carried as a weight by
+/// the caller; see `volpath`'s *Absorption as a weight*).
+#[allow(clippy::too_many_arguments)]
+pub fn sample_flight_to_surface<'m, M, P, S, G, F>(
+    ray: &Ray,
+    t_max: f32,
+    u: f32,
+    rng: &mut Pcg32,
+    majorants: M,
     mut surface_before: S,
     mut probe: G,
     mut callback: F,
 ) -> SampledSpectrum
 where
+    M: FnOnce(&Ray, f32) -> MajorantIter<'m>,
     S: FnMut(f32) -> Option<f32>,
     G: FnMut(Vec3) -> P,
     F: FnMut(Vec3, &P, SampledSpectrum, SampledSpectrum, &mut Pcg32) -> ControlFlow<()>,
@@ -123,7 +156,7 @@ where
     // majorant grid of a cloud that was a logarithm and a random number per cell crossed).
     let mut tau = sample_exponential(u, 1.0);
     let mut t_maj = SampledSpectrum::ONE;
-    for seg in medium.majorants(&ray, t_max, wl) {
+    for seg in majorants(&ray, t_max) {
         // An infinite segment of zero majorant contributes exp(0) = 1, not exp(NaN).
         let span = |t0: f32| {
             let dt = seg.t_max - t0;

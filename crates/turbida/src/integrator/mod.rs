@@ -27,6 +27,10 @@ pub struct IntegratorSettings {
     /// beside another lobe it meets (`dielectric`, `thindielectric`, `plastic`; see
     /// `volpath`'s *Splitting*).
     pub split_specular: bool,
+    /// `volpath`: in a homogeneous medium that no light can be seen from (lit only through
+    /// a refracting boundary), track flights against σs and carry absorption as the weight
+    /// exp(−σa·t) (see `volpath`'s *Absorption as a weight*).
+    pub absorption_as_weight: bool,
 }
 
 impl Default for IntegratorSettings {
@@ -38,6 +42,7 @@ impl Default for IntegratorSettings {
             hide_emitters: false,
             light_sampler: crate::light::LightSamplerKind::default(),
             split_specular: true,
+            absorption_as_weight: true,
         }
     }
 }

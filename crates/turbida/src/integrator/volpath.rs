@@ -39,6 +39,32 @@
 //! On obj_inside, following the branch without roulette gave −45 % for +33 %, and splitting
 //! at every crossing before the first real vertex (the sphere's far side too) −53 % for
 //! +91 %.
+//!
+//! # Absorption as a weight
+//! Flights are tracked against σt, and a collision scatters with the albedo as its weight.
+//! In a homogeneous medium that no light can be seen from (one enclosed by glass,
+//! `Scene::nee_blocked`), a collision earns nothing of its own, since it cannot sample a
+//! light; it only starts a new, albedo-weighted path. There, and where the medium emits
+//! nothing, flights are tracked against σs instead, and absorption is carried as the weight
+//! exp(−σa·t) over each flight ([`crate::medium::Medium::absorption_as_weight`]; the transmittance of a
+//! homogeneous medium factors as exp(−σa·t)·exp(−σs·t), and the first factor is known).
+//! The light that crosses the medium unscattered, most of what such media show, then
+//! arrives with its weight every time instead of by a coin per collision. In the
+//! spectral-MIS ratios σs takes σt's place: they hold the pdfs of the tracking, and the
+//! weight exp(−σa·t) has none. (`absorption_as_weight`, on by default; `false` tracks
+//! against σt everywhere.)
+//!
+//! Where lights can be sampled from the medium, every collision is a next-event estimate,
+//! and tracking against σs gives fewer of them: on grey-albedo copies of homo_null_envmap
+//! (albedo 0.1–0.9) it raised the per-pixel variance by 10–62 %. Behind glass it lowered
+//! it by 6–36 % for albedo 0.9–0.3 (copies of homo_roughdielectric_spot and
+//! homo_dielectric_envmap). Measured on Mitsuba's peer scenes (64², 64 spp, 6 seeds, MSE
+//! against 2048-spp references; instructions at 32², 15 spp):
+//!
+//! | scene | MSE | instructions |
+//! |---|---|---|
+//! | homo_roughdielectric_spot (albedo 0.1) | −43 % | +2 % |
+//! | homo_dielectric_envmap (albedo 0.99, 0.7, 0.99) | −1 % | |
 
 use std::ops::ControlFlow;
 
@@ -47,11 +73,12 @@ use crate::accel::{Aggregate, ClosestHit, SegmentHits};
 use crate::bsdf::{BsdfFlags, TransportMode};
 use crate::light::LightSampleContext;
 use crate::math::{Frame, Ray, Vec3, offset_ray_origin, origin_offset};
+use crate::medium::{MajorantIter, MajorantSegment};
 use crate::sampler::Sampler;
 use crate::sampling::Pcg32;
 use crate::scene::{Scene, ShapeInfo};
 use crate::spectrum::{SampledSpectrum, SampledWavelengths};
-use crate::tracking::{sample_t_maj_to_surface, sample_t_maj_with};
+use crate::tracking::{sample_flight_to_surface, sample_t_maj_with};
 
 /// The medium on the far side of a surface crossed along `d` (geometric normal `ng`).
 #[must_use]
@@ -201,6 +228,7 @@ fn trace(
         // The next surface, found only as far as the flight needs it; its SurfaceHit is built
         // only if the flight reaches it.
         let mut surface = LazySurface::new(&scene.aggregate, ray, t_max);
+        let mut pending_absorption: Option<(SampledSpectrum, Vec3)> = None;
         // ---- Transport through the current medium up to the next surface --------------------
         if let Some(mi) = medium {
             let inst = &scene.media[mi as usize];
@@ -211,16 +239,37 @@ fn trace(
             let mut scattered: Option<Ray> = None;
             let mut terminated = false;
             let u0 = sampler.get_1d();
-            let t_maj = sample_t_maj_to_surface(
+            // Absorption as a weight (module documentation): (σa, what the flight is
+            // tracked against), and where the flight's absorption was last applied.
+            let absorb = if settings.absorption_as_weight && scene.nee_blocked(Some(mi)) {
+                inst.medium.absorption_as_weight(wl)
+            } else {
+                None
+            };
+            let mut p_last = ray.o;
+            let t_maj = sample_flight_to_surface(
                 &ray,
                 t_max,
                 u0,
                 &mut rng,
-                wl,
-                &inst.medium,
+                |r, tm| match absorb {
+                    Some((_, mp)) => MajorantIter::homogeneous(Some(MajorantSegment {
+                        t_min: 0.0,
+                        t_max: tm,
+                        sigma_maj: mp.sigma_t() * r.d.length(),
+                    })),
+                    None => inst.medium.majorants(r, tm, wl),
+                },
                 |t| surface.before(t),
-                |p| inst.medium.sample_point(p, wl),
+                |p| match absorb {
+                    Some((_, mp)) => mp,
+                    None => inst.medium.sample_point(p, wl),
+                },
                 |p, mp, sigma_maj, t_maj, rng| {
+                    if let Some((sigma_a, _)) = absorb {
+                        beta *= (-(sigma_a * (p - p_last).length())).exp();
+                        p_last = p;
+                    }
                     // Emission at every tentative collision (pbrt-v4): the source term j
                     // (σa·Le, or Le for EmissionModel::Source) weighted by 1/σ_maj.
                     if depth < max_depth && !mp.le.is_zero() {
@@ -337,8 +386,21 @@ fn trace(
             if !beta.is_finite() {
                 return l;
             }
+            pending_absorption = absorb.map(|(sigma_a, _)| (sigma_a, p_last));
         }
         let hit = surface.finish();
+        if let Some((sigma_a, p_last)) = pending_absorption.take() {
+            let t_end = hit.as_ref().map_or(t_max, ClosestHit::t);
+            let d = (ray.at(t_end) - p_last).length();
+            beta *= if d.is_finite() {
+                (-(sigma_a * d)).exp()
+            } else {
+                sigma_a.map(|a| if a > 0.0 { 0.0 } else { 1.0 })
+            };
+            if beta.is_zero() {
+                return l;
+            }
+        }
 
         // ---- Escape: infinite lights ---------------------------------------------------------
         let Some(closest) = hit else {

@@ -210,6 +210,31 @@ impl Medium {
             Self::Grid(_) | Self::Procedural(_) => None,
         }
     }
+    /// σa, and the properties a flight is tracked against, where absorption may be carried
+    /// as the weight exp(−σa·t) while flights are tracked against σs alone (see `volpath`'s
+    /// *Absorption as a weight*): a homogeneous medium that emits nothing (its source term
+    /// σa·Le needs collisions at σa) and has no extra null density. The properties are
+    /// σa = 0, the medium's σs and no emission; `None` for other media.
+    #[must_use]
+    pub fn absorption_as_weight(
+        &self,
+        wl: &SampledWavelengths,
+    ) -> Option<(SampledSpectrum, MediumProperties)> {
+        match self {
+            Self::Homogeneous(m) if !m.is_emissive() && !m.has_null_density() => {
+                let mp = m.sample_point(Vec3::ZERO, wl);
+                Some((
+                    mp.sigma_a,
+                    MediumProperties {
+                        sigma_a: SampledSpectrum::ZERO,
+                        sigma_s: mp.sigma_s,
+                        le: SampledSpectrum::ZERO,
+                    },
+                ))
+            }
+            _ => None,
+        }
+    }
     /// σt = σa + σs at render-space point `p` alone (what transmittance needs), without the
     /// albedo and emission lookups of [`Medium::sample_point`].
     #[must_use]

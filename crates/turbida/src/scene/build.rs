@@ -353,6 +353,7 @@ impl Builder<'_> {
             hide_emitters: d.hide_emitters,
             light_sampler: d.light_sampler,
             split_specular: d.split_specular,
+            absorption_as_weight: d.absorption_as_weight,
         })
     }
 

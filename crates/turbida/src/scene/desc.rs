@@ -648,6 +648,10 @@ pub struct PathDesc {
     /// meets.
     #[serde(default = "d_true")]
     pub split_specular: bool,
+    /// `volpath`: in homogeneous media lit only through a refracting boundary, track flights
+    /// by σs and carry absorption as a weight.
+    #[serde(default = "d_true")]
+    pub absorption_as_weight: bool,
 }
 
 /// `moment`.
