@@ -97,7 +97,13 @@ pub fn render(
     pool.install(|| {
         while done_spp < spp {
             let pass = pass_spp.min(spp - done_spp);
+            // One work item per tile (`with_max_len(1)`): rayon otherwise stops splitting
+            // after a few halvings and runs each remaining range on one thread, so the render
+            // ended with one thread idle while the other finished a range of costly tiles.
+            // hetero_cloud (64², 256 spp, 2 cores): 1.64 s on 1 thread, 0.90 → 0.85 s on 2
+            // (speed-up 1.83 → 1.94); the user time (1.65 s) did not change.
             sum.par_chunks_mut(TILE_PX)
+                .with_max_len(1)
                 .enumerate()
                 .for_each(|(tile, pixels)| {
                     if progress.cancel.load(Ordering::Relaxed) {
