@@ -46,8 +46,9 @@
 //! `Scene::nee_blocked`), a collision earns nothing of its own, since it cannot sample a
 //! light; it only starts a new, albedo-weighted path. There, and where the medium emits
 //! nothing, flights are tracked against σs instead, and absorption is carried as the weight
-//! exp(−σa·t) over each flight ([`crate::medium::Medium::absorption_as_weight`]; the transmittance of a
-//! homogeneous medium factors as exp(−σa·t)·exp(−σs·t), and the first factor is known).
+//! exp(−σa·t) over each flight ([`crate::medium::Medium::absorption_as_weight`]; the
+//! transmittance of a homogeneous medium factors as exp(−σa·t)·exp(−σs·t), and the first
+//! factor is known).
 //! The light that crosses the medium unscattered, most of what such media show, then
 //! arrives with its weight every time instead of by a coin per collision. In the
 //! spectral-MIS ratios σs takes σt's place: they hold the pdfs of the tracking, and the
