@@ -66,6 +66,11 @@ fn absorption_as_weight_keeps_the_image_and_lowers_the_noise() {
         [true],
         "the medium must be one no light is seen from, or the test exercises nothing"
     );
+    let info = turbida::scene::describe(&load(&scene_json));
+    assert!(
+        info.contains("medium 0: homogeneous, lit only through its boundary (no shadow rays); flights tracked against sigma_s, absorption as a weight"),
+        "`turbida info` does not say how the medium is estimated:\n{info}"
+    );
     let weighted = stats(true, GLASS, 1);
     let tracked = stats(false, GLASS, 1001);
     for c in 0..3 {
@@ -96,6 +101,7 @@ fn media_seen_by_lights_keep_sigma_t_tracking() {
     let null = r#"{"type": "null"}"#;
     let on = load(&scene(true, null));
     assert_eq!(on.nee_blocked, [false]);
+    assert!(turbida::scene::describe(&on).contains("next-event estimation at every collision"));
     let a = common::render_with(&on, 4, 7, 1);
     let b = common::render_with(&load(&scene(false, null)), 4, 7, 1);
     assert_eq!(a.image.data, b.image.data);

@@ -90,6 +90,29 @@ pub fn describe(scene: &Scene) -> String {
             ),
         };
     }
+    if !scene.media.is_empty() {
+        // Per medium (the first 8): how volpath estimates the light in it.
+        let _ = writeln!(s, "media: {}", scene.media.len());
+        let wl = crate::spectrum::SampledWavelengths::fixed([550.0; 4]);
+        for (i, inst) in scene.media.iter().enumerate().take(8) {
+            let kind = match &inst.medium {
+                crate::medium::Medium::Homogeneous(_) => "homogeneous",
+                crate::medium::Medium::Grid(_) => "grid",
+                crate::medium::Medium::Procedural(_) => "procedural",
+            };
+            let light = if !scene.nee_blocked(Some(i as u32)) {
+                "next-event estimation at every collision"
+            } else if scene.integrator.absorption_as_weight
+                && inst.medium.absorption_as_weight(&wl).is_some()
+            {
+                "lit only through its boundary (no shadow rays); flights tracked against \
+                 sigma_s, absorption as a weight"
+            } else {
+                "lit only through its boundary (no shadow rays)"
+            };
+            let _ = writeln!(s, "  medium {i}: {kind}, {light}");
+        }
+    }
     let b = scene.aggregate.bounds();
     if !b.is_empty() {
         let _ = writeln!(
