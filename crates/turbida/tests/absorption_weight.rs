@@ -10,7 +10,7 @@
 
 mod common;
 
-use common::{SeedStats, load, render_seeds};
+use common::{SeedStats, assert_same_image_less_noise, load, render_seeds};
 
 /// Renders (seeds) per variant.
 const K: usize = 16;
@@ -53,11 +53,6 @@ fn stats(weight: bool, boundary: &str, first_seed: u32) -> SeedStats {
     s
 }
 
-/// Σ over pixels and channels of the variance of one render's pixel value.
-fn summed_variance(s: &SeedStats) -> f64 {
-    s.se.iter().flatten().map(|se| se * se * s.k as f64).sum()
-}
-
 #[test]
 fn absorption_as_weight_keeps_the_image_and_lowers_the_noise() {
     let scene_json = scene(true, GLASS);
@@ -73,24 +68,13 @@ fn absorption_as_weight_keeps_the_image_and_lowers_the_noise() {
     );
     let weighted = stats(true, GLASS, 1);
     let tracked = stats(false, GLASS, 1001);
-    for c in 0..3 {
-        let d = weighted.image_mean[c] - tracked.image_mean[c];
-        let se = weighted.image_se[c].hypot(tracked.image_se[c]);
-        assert!(tracked.image_mean[c] > 0.02, "channel {c} is dark");
-        assert!(
-            d.abs() <= K_SIGMA * se,
-            "channel {c}: weighted {:.5} vs tracked {:.5}: |Δ| = {:.2e} > {K_SIGMA} se \
-             ({se:.2e})",
-            weighted.image_mean[c],
-            tracked.image_mean[c],
-            d.abs()
-        );
-    }
-    let ratio = summed_variance(&weighted) / summed_variance(&tracked);
-    assert!(
-        ratio < MAX_VARIANCE_RATIO,
-        "the weighted render's variance is {ratio:.3} of the tracked one's (expected < \
-         {MAX_VARIANCE_RATIO})"
+    assert_same_image_less_noise(
+        &weighted,
+        &tracked,
+        K_SIGMA,
+        0.02,
+        MAX_VARIANCE_RATIO,
+        "absorption as a weight vs sigma_t tracking",
     );
 }
 

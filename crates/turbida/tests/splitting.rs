@@ -10,7 +10,7 @@
 
 mod common;
 
-use common::{SeedStats, load, render_seeds};
+use common::{SeedStats, assert_same_image_less_noise, load, render_seeds};
 
 /// Renders (seeds) per variant.
 const K: usize = 16;
@@ -54,35 +54,16 @@ fn stats(integrator: &str, split: bool, first_seed: u32) -> SeedStats {
     s
 }
 
-/// Σ over pixels and channels of the variance of one render's pixel value.
-fn summed_variance(s: &SeedStats) -> f64 {
-    s.se.iter().flatten().map(|se| se * se * s.k as f64).sum()
-}
-
 fn check(integrator: &str) {
     let split = stats(integrator, true, 1);
     let coin = stats(integrator, false, 1001);
-    for c in 0..3 {
-        let d = split.image_mean[c] - coin.image_mean[c];
-        let se = split.image_se[c].hypot(coin.image_se[c]);
-        assert!(
-            coin.image_mean[c] > 0.05,
-            "{integrator}: channel {c} is dark"
-        );
-        assert!(
-            d.abs() <= K_SIGMA * se,
-            "{integrator}, channel {c}: split {:.5} vs coin {:.5}: |Δ| = {:.2e} > {K_SIGMA} se \
-             ({se:.2e})",
-            split.image_mean[c],
-            coin.image_mean[c],
-            d.abs()
-        );
-    }
-    let ratio = summed_variance(&split) / summed_variance(&coin);
-    assert!(
-        ratio < MAX_VARIANCE_RATIO,
-        "{integrator}: the split render's variance is {ratio:.3} of the coin's (expected < \
-         {MAX_VARIANCE_RATIO})"
+    assert_same_image_less_noise(
+        &split,
+        &coin,
+        K_SIGMA,
+        0.05,
+        MAX_VARIANCE_RATIO,
+        &format!("{integrator}: split vs coin"),
     );
 }
 

@@ -148,6 +148,16 @@ pub fn render_seeds(scene: &Scene, spp: u32, k: usize, first_seed: u32) -> SeedS
 }
 
 impl SeedStats {
+    /// Σ over pixels and channels of the variance of one render's pixel value.
+    #[must_use]
+    pub fn summed_variance(&self) -> f64 {
+        self.se
+            .iter()
+            .flatten()
+            .map(|se| se * se * self.k as f64)
+            .sum()
+    }
+
     /// Mean at pixel (x, y).
     #[must_use]
     pub fn mean_at(&self, x: usize, y: usize) -> [f64; 3] {
@@ -654,4 +664,38 @@ pub fn pixel_averages(w: usize, h: usize, sub: usize, f: impl Fn(f64, f64) -> f6
 pub fn perspective_xy(u: f64, v: f64, fov: f64, aspect: f64) -> (f64, f64) {
     let t = (0.5 * fov.to_radians()).tan();
     ((1.0 - 2.0 * u) * t, (1.0 - 2.0 * v) * t / aspect)
+}
+
+/// A variance-reducing estimator `new` against the `plain` one it replaces, on the same
+/// scene: each channel's image average agrees within `k_sigma` standard errors of the
+/// difference (and `plain`'s exceeds `min_mean`, so the comparison has power), and `new`'s
+/// summed per-pixel variance is below `max_ratio` of `plain`'s. `what` names the pair.
+pub fn assert_same_image_less_noise(
+    new: &SeedStats,
+    plain: &SeedStats,
+    k_sigma: f64,
+    min_mean: f64,
+    max_ratio: f64,
+    what: &str,
+) {
+    for c in 0..3 {
+        let d = new.image_mean[c] - plain.image_mean[c];
+        let se = new.image_se[c].hypot(plain.image_se[c]);
+        assert!(
+            plain.image_mean[c] > min_mean,
+            "{what}: channel {c} is dark"
+        );
+        assert!(
+            d.abs() <= k_sigma * se,
+            "{what}, channel {c}: {:.5} vs {:.5}: |Δ| = {:.2e} > {k_sigma} se ({se:.2e})",
+            new.image_mean[c],
+            plain.image_mean[c],
+            d.abs()
+        );
+    }
+    let ratio = new.summed_variance() / plain.summed_variance();
+    assert!(
+        ratio < max_ratio,
+        "{what}: the variance is {ratio:.3} of the plain estimator's (expected < {max_ratio})"
+    );
 }
