@@ -225,6 +225,41 @@ where
     t_maj
 }
 
+/// What a flight of [`sample_flight_to_surface`] against `majorants` does between the ray
+/// start and `t_s` (in `ray`'s parameter) when it draws no tentative collision there:
+/// `(P, T_maj)`, the probability exp(−∫σ_maj(λ₀)) of drawing none and the ratio
+/// exp(−∫(σ_maj(λ) − σ_maj(λ₀))) that the flight then returns (capped as there).
+///
+/// Where every tentative collision ends the flight (a medium without null collisions), `P`
+/// is the probability that the flight reaches a surface at `t_s`, so a term the flight would
+/// score there can be scored with weight `P` instead (see `volpath`'s *Expected emission*).
+pub fn free_flight<'m, M>(ray: &Ray, t_s: f32, majorants: M) -> (f32, SampledSpectrum)
+where
+    M: FnOnce(&Ray, f32) -> MajorantIter<'m>,
+{
+    let len = ray.d.length();
+    if !(len.is_finite() && len > 0.0) || t_s.is_nan() {
+        return (1.0, SampledSpectrum::ONE);
+    }
+    let ray = Ray::new(ray.o, ray.d / len);
+    let mut tau_0 = 0.0f32;
+    let mut tau_rel = SampledSpectrum::ZERO;
+    for seg in majorants(&ray, t_s * len) {
+        let dt = seg.t_max - seg.t_min;
+        if seg.sigma_maj.is_zero() || !(dt > 0.0) {
+            continue;
+        }
+        tau_0 += seg.sigma_maj[0] * dt;
+        tau_rel += (seg.sigma_maj - SampledSpectrum::splat(seg.sigma_maj[0])) * dt;
+    }
+    let ratio = if tau_rel.is_zero() {
+        SampledSpectrum::ONE
+    } else {
+        (-tau_rel).zip(SampledSpectrum::splat(80.0), f32::min).exp()
+    };
+    ((-tau_0).exp(), ratio)
+}
+
 /// Control variate for [`transmittance_ratio_tracking`].
 #[derive(Clone, Copy, Debug, PartialEq, Default)]
 pub enum ControlVariate {
@@ -858,5 +893,71 @@ mod tests {
             },
         );
         assert_eq!((calls, t), (1, SampledSpectrum::ONE));
+    }
+
+    /// [`free_flight`] against the flights it describes: in a chromatic homogeneous medium
+    /// (no null collisions, so every tentative collision ends the flight), the share of `N`
+    /// flights of [`sample_t_maj_to_surface`] that reach a surface at distance d is `P`
+    /// within `K_SIGMA` binomial standard errors, and each returns `T_maj` = the ratio.
+    /// The ray direction is not unit length, as in the other tests.
+    #[test]
+    fn free_flight_is_the_pass_probability_of_a_flight() {
+        let m = chromatic_homogeneous();
+        assert!(!m.has_null_collisions());
+        let sigma_t = chromatic_sigma_t();
+        let mut rng = Pcg32::new(SEED, 11);
+        for d in [0.2_f32, 0.9, 2.0] {
+            let ray = Ray::new(Vec3::ZERO, Vec3::new(0.0, 0.0, 2.0));
+            let t_s = d / 2.0;
+            let (p, ratio) = free_flight(&ray, t_s, |r, tm| m.majorants(r, tm, &wl()));
+            let lam = wl().lambda;
+            let exact_p = (-f64::from(sigma_t.eval(lam[0])) * f64::from(d)).exp();
+            assert!(
+                (f64::from(p) - exact_p).abs() < 1e-5,
+                "d {d}: P {p} vs {exact_p}"
+            );
+            for i in 0..4 {
+                let exact = (-(f64::from(sigma_t.eval(lam[i])) - f64::from(sigma_t.eval(lam[0])))
+                    * f64::from(d))
+                .exp();
+                assert!(
+                    (f64::from(ratio[i]) - exact).abs() < 1e-5 * exact.max(1.0),
+                    "d {d} λ{i}: ratio {} vs {exact}",
+                    ratio[i]
+                );
+            }
+            let mut passed = 0usize;
+            for _ in 0..N {
+                let mut collided = false;
+                let u = rng.uniform();
+                let t_maj = sample_t_maj_to_surface(
+                    &ray,
+                    f32::INFINITY,
+                    u,
+                    &mut rng,
+                    &wl(),
+                    &m,
+                    |t| (t_s < t).then_some(t_s),
+                    |_| (),
+                    |_, (), _, _, _| {
+                        collided = true;
+                        ControlFlow::Break(())
+                    },
+                );
+                if !collided {
+                    passed += 1;
+                    for i in 0..4 {
+                        assert!((t_maj[i] - ratio[i]).abs() <= 1e-5 * ratio[i].max(1.0));
+                    }
+                }
+            }
+            let n = N as f64;
+            let share = passed as f64 / n;
+            let se = (exact_p * (1.0 - exact_p) / n).sqrt();
+            assert!(
+                (share - exact_p).abs() <= K_SIGMA * se,
+                "d {d}: {passed} of {N} flights passed, share {share:.4} vs P {exact_p:.4} (se {se:.1e})"
+            );
+        }
     }
 }

@@ -31,6 +31,10 @@ pub struct IntegratorSettings {
     /// a refracting boundary), track flights against σs and carry absorption as the weight
     /// exp(−σa·t) (see `volpath`'s *Absorption as a weight*).
     pub absorption_as_weight: bool,
+    /// `volpath`: in a medium without null collisions, the emitter a flight would reach
+    /// unscattered is scored with the probability of reaching it (see `volpath`'s *Expected
+    /// emission*).
+    pub expected_emission: bool,
 }
 
 impl Default for IntegratorSettings {
@@ -43,6 +47,7 @@ impl Default for IntegratorSettings {
             light_sampler: crate::light::LightSamplerKind::default(),
             split_specular: true,
             absorption_as_weight: true,
+            expected_emission: true,
         }
     }
 }

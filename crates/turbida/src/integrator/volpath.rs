@@ -66,6 +66,31 @@
 //! |---|---|---|
 //! | homo_roughdielectric_spot (albedo 0.1) | −43 % | +2 % |
 //! | homo_dielectric_envmap (albedo 0.99, 0.7, 0.99) | −1 % | |
+//!
+//! # Expected emission
+//! A flight in a homogeneous medium reaches the next surface with probability
+//! P = exp(−σ_maj(λ₀)·d) and otherwise collides; where that surface emits, the flight scores
+//! its emission only if it gets there: a coin with variance L²·P·(1 − P) per flight. Since
+//! every tentative collision of such a medium ends the flight (no null collisions), P is
+//! known before the flight is drawn ([`crate::tracking::free_flight`]), and the emission is
+//! scored at once with weight P and the spectral-MIS ratios the flight would carry there;
+//! a flight that then does reach the emitter scores nothing more. This is the conditional
+//! expectation of the same estimator given the ray (Rao–Blackwellisation), so it is unbiased
+//! and its variance is never larger. The surface is queried up to the exit from the emitters'
+//! boxes ([`Scene::emitter_exit`]) instead of only up to the first collision.
+//! (`expected_emission`, on by default; `false` scores by the coin.) Where the flight ends
+//! on another surface (a `null` boundary with the emitter behind it), nothing changes.
+//!
+//! An emitter embedded in a dense medium (homo_emitter_inside_medium: a torus lamp inside
+//! σt = 5) is seen through it, and scattered light finds it by phase sampling: there the
+//! coin was half the variance of the image. Measured on Mitsuba's peer scenes (64², 64 spp,
+//! 6 seeds, MSE against 2048-spp references; instructions of the render at 32², 16 spp):
+//!
+//! | scene | MSE | instructions |
+//! |---|---|---|
+//! | homo_emitter_inside_medium | −28.6 % | +5.4 % |
+//! | homo_area_light (lamp outside the medium) | 0 | +1 % |
+//! | homo_obj_inside_medium, surf_area_light | 0 | 0 |
 
 use std::ops::ControlFlow;
 
@@ -79,7 +104,7 @@ use crate::sampler::Sampler;
 use crate::sampling::Pcg32;
 use crate::scene::{Scene, ShapeInfo};
 use crate::spectrum::{SampledSpectrum, SampledWavelengths};
-use crate::tracking::{sample_flight_to_surface, sample_t_maj_with};
+use crate::tracking::{free_flight, sample_flight_to_surface, sample_t_maj_with};
 
 /// The medium on the far side of a surface crossed along `d` (geometric normal `ng`).
 #[must_use]
@@ -230,6 +255,9 @@ fn trace(
         // only if the flight reaches it.
         let mut surface = LazySurface::new(&scene.aggregate, ray, t_max);
         let mut pending_absorption: Option<(SampledSpectrum, Vec3)> = None;
+        // The emission of the surface this flight ends on was scored with the probability of
+        // reaching it (see *Expected emission*), so reaching it scores nothing more.
+        let mut emission_scored = false;
         // ---- Transport through the current medium up to the next surface --------------------
         if let Some(mi) = medium {
             let inst = &scene.media[mi as usize];
@@ -248,19 +276,52 @@ fn trace(
                 None
             };
             let mut p_last = ray.o;
+            let majorants = |r: &Ray, tm: f32| match absorb {
+                Some((_, mp)) => MajorantIter::homogeneous(Some(MajorantSegment {
+                    t_min: 0.0,
+                    t_max: tm,
+                    sigma_maj: mp.sigma_t() * r.d.length(),
+                })),
+                None => inst.medium.majorants(r, tm, wl),
+            };
+            // Expected emission: where every tentative collision ends the flight, the
+            // emitter it would reach unscattered is scored now, weighted by the probability
+            // of reaching it.
+            if settings.expected_emission
+                && !inst.medium.has_null_collisions()
+                && !(depth == 0 && settings.hide_emitters)
+                && let Some(t_exit) = scene.emitter_exit(&ray, t_max)
+                && let Some(closest) = surface.up_to(t_exit)
+                && let Some(li) = scene.shape_info[closest.shape as usize].light
+            {
+                emission_scored = true;
+                let (p_pass, ratio) = free_flight(&ray, closest.t(), majorants);
+                if p_pass > 0.0 {
+                    let hit = scene.aggregate.surface_hit(&ray, closest);
+                    let mut beta_p = beta * ratio * p_pass;
+                    if let Some((sigma_a, _)) = absorb {
+                        beta_p *= (-(sigma_a * (hit.p - ray.o).length())).exp();
+                    }
+                    l += surface_emission(
+                        scene,
+                        li,
+                        &hit,
+                        &ray,
+                        specular_bounce || depth == 0,
+                        &prev_ctx,
+                        beta_p,
+                        r_u * ratio,
+                        r_l * ratio,
+                        wl,
+                    );
+                }
+            }
             let t_maj = sample_flight_to_surface(
                 &ray,
                 t_max,
                 u0,
                 &mut rng,
-                |r, tm| match absorb {
-                    Some((_, mp)) => MajorantIter::homogeneous(Some(MajorantSegment {
-                        t_min: 0.0,
-                        t_max: tm,
-                        sigma_maj: mp.sigma_t() * r.d.length(),
-                    })),
-                    None => inst.medium.majorants(r, tm, wl),
-                },
+                majorants,
                 |t| surface.before(t),
                 |p| match absorb {
                     Some((_, mp)) => mp,
@@ -437,20 +498,22 @@ fn trace(
         let hit = scene.aggregate.surface_hit(&ray, &closest);
 
         // ---- Emission of a surface that was hit -----------------------------------------------
-        if let Some(li) = info.light {
-            if !(depth == 0 && settings.hide_emitters) {
-                let light = &scene.lights[li as usize];
-                let le = light.l(hit.p, hit.ng, hit.uv, -ray.d, wl);
-                if !le.is_zero() {
-                    if depth == 0 || specular_bounce {
-                        l += beta * le / r_u.average();
-                    } else {
-                        let p_l = scene.light_sampler.pmf(prev_ctx.p, li as usize)
-                            * light.pdf_li(&prev_ctx, ray.d, hit.p, hit.ng);
-                        l += beta * le / (r_u + r_l * p_l).average();
-                    }
-                }
-            }
+        if let Some(li) = info.light
+            && !emission_scored
+            && !(depth == 0 && settings.hide_emitters)
+        {
+            l += surface_emission(
+                scene,
+                li,
+                &hit,
+                &ray,
+                depth == 0 || specular_bounce,
+                &prev_ctx,
+                beta,
+                r_u,
+                r_l,
+                wl,
+            );
         }
 
         // A branch's first surface vertex, after its emission (see *Splitting* in the module
@@ -696,6 +759,35 @@ fn sample_ld_surface(
     )
 }
 
+/// The MIS-weighted emission of area light `li` at `hit`, reached along `ray` with
+/// throughput `beta` and ratios `r_u`, `r_l`; with weight 1 where no light sample could have
+/// found it (`unweighted`: the camera ray, or after a delta lobe).
+#[allow(clippy::too_many_arguments)]
+fn surface_emission(
+    scene: &Scene,
+    li: u32,
+    hit: &crate::shape::SurfaceHit,
+    ray: &Ray,
+    unweighted: bool,
+    prev_ctx: &LightSampleContext,
+    beta: SampledSpectrum,
+    r_u: SampledSpectrum,
+    r_l: SampledSpectrum,
+    wl: &SampledWavelengths,
+) -> SampledSpectrum {
+    let light = &scene.lights[li as usize];
+    let le = light.l(hit.p, hit.ng, hit.uv, -ray.d, wl);
+    if le.is_zero() {
+        SampledSpectrum::ZERO
+    } else if unweighted {
+        beta * le / r_u.average()
+    } else {
+        let p_l = scene.light_sampler.pmf(prev_ctx.p, li as usize)
+            * light.pdf_li(prev_ctx, ray.d, hit.p, hit.ng);
+        beta * le / (r_u + r_l * p_l).average()
+    }
+}
+
 /// How far ahead of a tentative collision the scene is queried: one query covers the next
 /// few collisions of a null-collision chain instead of one query each. Where every
 /// collision is real (a homogeneous medium), the query stops at the collision instead: a
@@ -743,6 +835,16 @@ impl<'a> LazySurface<'a> {
         self.hit = self.aggregate.intersect_t(&self.ray, bound);
         self.clear = bound;
         self.hit.as_ref().map(ClosestHit::t).filter(|&ts| ts < t)
+    }
+
+    /// The closest hit if it lies before `t` (at most `t_max`), queried now if need be.
+    fn up_to(&mut self, t: f32) -> Option<&ClosestHit> {
+        let bound = t.min(self.t_max);
+        if self.hit.is_none() && self.clear < bound {
+            self.hit = self.aggregate.intersect_t(&self.ray, bound);
+            self.clear = bound;
+        }
+        self.hit.as_ref().filter(|h| h.t() <= bound)
     }
 
     /// The closest hit up to `t_max`.

@@ -8,7 +8,9 @@ use std::sync::Arc;
 use super::convert::{spectrum, transform};
 use super::desc::{PluginDesc, SceneDesc, SpectrumValue};
 use super::media::GridArray;
-use super::runtime::{FilmSettings, SamplerKind, SamplerSettings, Scene, ShapeInfo};
+use super::runtime::{
+    FilmSettings, MAX_EMITTER_BOUNDS, SamplerKind, SamplerSettings, Scene, ShapeInfo,
+};
 use crate::accel::Aggregate;
 use crate::camera::{
     Camera, CameraBase, EquirectangularCamera, FisheyeCamera, FovAxis, OrthographicCamera,
@@ -303,6 +305,19 @@ impl Builder<'_> {
             .iter()
             .map(|i| !self.materials[i.material as usize].transmits_shadow_rays())
             .collect();
+        let mut emitter_bounds: Vec<crate::math::Bounds3> = shapes
+            .iter()
+            .zip(&shape_info)
+            .filter(|(_, i)| i.light.is_some())
+            .map(|(s, _)| s.bounds())
+            .collect();
+        if emitter_bounds.len() > MAX_EMITTER_BOUNDS {
+            emitter_bounds = vec![
+                emitter_bounds
+                    .iter()
+                    .fold(crate::math::Bounds3::EMPTY, |a, &b| a.union(b)),
+            ];
+        }
         Ok(Scene {
             camera,
             film,
@@ -319,6 +334,7 @@ impl Builder<'_> {
             camera_medium,
             nee_blocked,
             shadow_stops,
+            emitter_bounds,
         })
     }
 
@@ -354,6 +370,7 @@ impl Builder<'_> {
             light_sampler: d.light_sampler,
             split_specular: d.split_specular,
             absorption_as_weight: d.absorption_as_weight,
+            expected_emission: d.expected_emission,
         })
     }
 

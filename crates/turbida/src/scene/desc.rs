@@ -652,6 +652,10 @@ pub struct PathDesc {
     /// by σs and carry absorption as a weight.
     #[serde(default = "d_true")]
     pub absorption_as_weight: bool,
+    /// `volpath`: in media without null collisions, score the emitter a flight would reach
+    /// unscattered with the probability of reaching it.
+    #[serde(default = "d_true")]
+    pub expected_emission: bool,
 }
 
 /// `moment`.

@@ -8,6 +8,7 @@ use crate::film::Filter;
 use crate::integrator::IntegratorSettings;
 use crate::light::Light;
 use crate::material::Material;
+use crate::math::{Bounds3, Ray};
 use crate::sampler::{IndependentSampler, Sampler, SobolSampler};
 use crate::shape::Shape;
 
@@ -111,7 +112,13 @@ pub struct Scene {
     pub nee_blocked: Vec<bool>,
     /// Per shape: its material stops shadow rays ([`Material::transmits_shadow_rays`]).
     pub shadow_stops: Vec<bool>,
+    /// World bounds of the emitting shapes (area lights), or of their union where there are
+    /// more than [`MAX_EMITTER_BOUNDS`]; empty without area lights.
+    pub emitter_bounds: Vec<Bounds3>,
 }
+
+/// Area lights tested one box each by [`Scene::emitter_entry`]; more share one box.
+pub const MAX_EMITTER_BOUNDS: usize = 8;
 
 impl Scene {
     /// Whether next-event estimation from a point in `medium` always scores zero.
@@ -119,5 +126,16 @@ impl Scene {
     #[inline]
     pub fn nee_blocked(&self, medium: Option<u32>) -> bool {
         medium.is_some_and(|m| self.nee_blocked[m as usize])
+    }
+
+    /// The largest ray parameter in `[0, t_max]` at which `ray` is inside the bounds of an
+    /// emitting shape, if it enters one: no emitter is hit past it.
+    #[must_use]
+    pub fn emitter_exit(&self, ray: &Ray, t_max: f32) -> Option<f32> {
+        let inv_d = ray.d.recip();
+        self.emitter_bounds
+            .iter()
+            .filter_map(|b| b.intersect(ray.o, inv_d, t_max).map(|(_, t1)| t1))
+            .max_by(f32::total_cmp)
     }
 }

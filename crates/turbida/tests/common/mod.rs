@@ -694,6 +694,7 @@ pub fn assert_same_image_less_noise(
         );
     }
     let ratio = new.summed_variance() / plain.summed_variance();
+    println!("{what}: variance ratio {ratio:.4}");
     assert!(
         ratio < max_ratio,
         "{what}: the variance is {ratio:.3} of the plain estimator's (expected < {max_ratio})"
