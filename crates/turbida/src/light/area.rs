@@ -9,6 +9,19 @@ use crate::math::{Vec2, Vec3};
 use crate::shape::Shape;
 use crate::spectrum::{SampledSpectrum, SampledWavelengths, Spectrum};
 
+/// Meshes of at most this many triangles are sampled among the triangles that face the
+/// reference point (see [`AreaLight::sample_li`]); larger ones by area over the whole mesh,
+/// as Mitsuba does for both.
+pub const FACING_MAX_TRIANGLES: usize = 32;
+
+/// A triangle of a small emitting mesh: a point of its plane, its normal and its area.
+#[derive(Clone, Copy, Debug)]
+struct FacingTriangle {
+    p0: Vec3,
+    n: Vec3,
+    area: f32,
+}
+
 /// Area light on a shape.
 #[derive(Clone, Debug)]
 pub struct AreaLight {
@@ -16,13 +29,63 @@ pub struct AreaLight {
     pub shape: Arc<Shape>,
     /// Emitted radiance (give RGB as `RgbKind::Illuminant`).
     pub radiance: Spectrum,
+    /// The triangles of a mesh of at most [`FACING_MAX_TRIANGLES`].
+    facing: Option<Arc<[FacingTriangle]>>,
 }
 
 impl AreaLight {
     /// An area light emitting `radiance` from `shape`.
     #[must_use]
     pub fn new(shape: Arc<Shape>, radiance: Spectrum) -> Self {
-        Self { shape, radiance }
+        let facing = match &*shape {
+            Shape::Mesh(m) if m.triangle_count() <= FACING_MAX_TRIANGLES => Some(
+                (0..m.triangle_count() as u32)
+                    .map(|i| {
+                        let [p0, p1, p2] = m.corners(i);
+                        let c = (p1 - p0).cross(p2 - p0);
+                        let n = m
+                            .point_normal(
+                                i,
+                                crate::shape::PrimitiveHit {
+                                    t: 0.0,
+                                    st: Vec2::ZERO,
+                                },
+                            )
+                            .1;
+                        FacingTriangle {
+                            p0,
+                            n,
+                            area: 0.5 * c.length(),
+                        }
+                    })
+                    .collect(),
+            ),
+            _ => None,
+        };
+        Self {
+            shape,
+            radiance,
+            facing,
+        }
+    }
+
+    /// The area of the triangles of a small mesh whose emitting side `p` lies on, into
+    /// `areas` (0 for the others), and their sum.
+    fn facing_areas(
+        tris: &[FacingTriangle],
+        p: Vec3,
+        areas: &mut [f32; FACING_MAX_TRIANGLES],
+    ) -> f32 {
+        let mut total = 0.0;
+        for (a, t) in areas.iter_mut().zip(tris) {
+            *a = if t.n.dot(p - t.p0) > 0.0 && t.area.is_finite() {
+                t.area
+            } else {
+                0.0
+            };
+            total += *a;
+        }
+        total
     }
 
     /// Radiance leaving `p` (normal `n`) in direction `w`: zero behind the surface.
@@ -49,7 +112,42 @@ impl AreaLight {
         uc: f32,
         wl: &SampledWavelengths,
     ) -> Option<LightLiSample> {
-        let ss = self.shape.sample_solid_angle(ctx.p, u, uc)?;
+        let ss = match (&self.facing, &*self.shape) {
+            // A small mesh: a triangle among those whose emitting side faces p, by area, then
+            // a uniform point on it: density 1/(their area) per unit area. A closed mesh shows
+            // at most half its area to any point, and a point behind a triangle gets no light
+            // from it (area lights are one-sided), so sampling all of it wasted half the
+            // samples or more (the angled cube of Mitsuba's area-light scenes: 3 of 6 faces).
+            (Some(tris), Shape::Mesh(mesh)) => {
+                let mut areas = [0.0; FACING_MAX_TRIANGLES];
+                let total = Self::facing_areas(tris, ctx.p, &mut areas);
+                if !(total > 0.0) {
+                    return None;
+                }
+                let target = uc * total;
+                let mut acc = 0.0;
+                let mut pick = None;
+                for (i, &a) in areas[..tris.len()].iter().enumerate() {
+                    if a > 0.0 {
+                        pick = Some(i);
+                        acc += a;
+                        if target < acc {
+                            break;
+                        }
+                    }
+                }
+                let s = mesh.sample_triangle(pick? as u32, u);
+                let d = s.p - ctx.p;
+                let dist2 = d.length_squared();
+                let cos_light = s.n.dot(d).abs() / dist2.sqrt();
+                let pdf = dist2 / (cos_light * total);
+                if !(pdf > 0.0 && pdf.is_finite()) {
+                    return None;
+                }
+                crate::shape::ShapeSample { pdf, ..s }
+            }
+            _ => self.shape.sample_solid_angle(ctx.p, u, uc)?,
+        };
         if ss.pdf.is_nan() || ss.pdf <= 0.0 {
             return None;
         }
@@ -69,6 +167,19 @@ impl AreaLight {
     }
 
     pub(super) fn pdf_li(&self, ctx: &LightSampleContext, p_hit: Vec3, n_hit: Vec3) -> f32 {
+        if let Some(tris) = &self.facing {
+            let mut areas = [0.0; FACING_MAX_TRIANGLES];
+            let total = Self::facing_areas(tris, ctx.p, &mut areas);
+            let d = p_hit - ctx.p;
+            let dist2 = d.length_squared();
+            let cos_light = n_hit.dot(d).abs() / dist2.sqrt();
+            let pdf = dist2 / (cos_light * total);
+            return if total > 0.0 && pdf.is_finite() {
+                pdf
+            } else {
+                0.0
+            };
+        }
         self.shape.pdf_solid_angle(ctx.p, p_hit, n_hit)
     }
 }
@@ -152,5 +263,116 @@ mod tests {
         );
         assert!(n_ok.get() > N_SAMPLES / 2, "only {} samples", n_ok.get());
         r.assert_pass(ALPHA, "area light (sphere)");
+    }
+
+    /// A small emitting mesh: Mitsuba's cube (12 triangles), scaled to a box of unequal faces,
+    /// rotated and moved to (3, 0.5, −0.3) and seen from the origin, so that three of its
+    /// faces, of three sizes, face the point. Sampling
+    /// chooses among the facing triangles with the uniform `uc` of its own stream.
+    fn test_cube() -> crate::shape::TriangleMesh {
+        let t = crate::math::Transform::translate(Vec3::new(3.0, 0.5, -0.3))
+            .compose(&crate::math::Transform::rotate(
+                Vec3::new(1.0, 2.0, 0.5),
+                35.0,
+            ))
+            .compose(&crate::math::Transform::scale(Vec3::new(0.6, 0.3, 0.9)));
+        crate::shape::TriangleMesh::cube(t, false).unwrap()
+    }
+
+    /// χ² of the facing-triangle sampling of a small mesh against `pdf_li`, with
+    /// sample pdf == `pdf_li` at the sample and every sample on a facing triangle.
+    #[test]
+    fn chi2_small_mesh_samples_its_facing_triangles() {
+        let mesh = test_cube();
+        assert!(mesh.triangle_count() <= FACING_MAX_TRIANGLES);
+        let l = AreaLight::new(Arc::new(Shape::Mesh(mesh.clone())), Spectrum::Constant(1.0));
+        let ctx = LightSampleContext {
+            p: Vec3::ZERO,
+            n: Vec3::ZERO,
+        };
+        let uc_rng = std::cell::RefCell::new(crate::sampling::Pcg32::new(SEED, 9));
+        let n_ok = std::cell::Cell::new(0usize);
+        let t =
+            Chi2Test::new(SphericalDomain, RES, N_SAMPLES, SEED).with_subdivisions(SILHOUETTE_SUB);
+        let first_hit = |w: Vec3| {
+            let ray = crate::math::Ray::new(Vec3::ZERO, w);
+            (0..mesh.triangle_count() as u32)
+                .filter_map(|i| mesh.intersect_triangle(i, &ray, f32::INFINITY))
+                .min_by(|a, b| a.t.total_cmp(&b.t))
+        };
+        let r = t.run(
+            |u| {
+                let uc = uc_rng.borrow_mut().uniform();
+                let s = l.sample_li(&ctx, u, uc, &wl())?;
+                n_ok.set(n_ok.get() + 1);
+                let h = first_hit(s.wi).expect("a sampled direction hits the cube");
+                assert!(h.ng.dot(-s.wi) > 0.0, "a sample on a triangle facing away");
+                // The pdf reported equals pdf_li there, with the normal of the triangle the
+                // point lies on (on an edge, either face's: u on the unit square's border
+                // puts the point on a triangle's edge).
+                let matches = (0..mesh.triangle_count() as u32)
+                    .map(|i| {
+                        let [p0, p1, p2] = mesh.corners(i);
+                        (p0, (p1 - p0).cross(p2 - p0).normalize())
+                    })
+                    .filter(|(p0, n)| n.dot(s.p_light - *p0).abs() < 1e-5)
+                    .any(|(_, n)| (l.pdf_li(&ctx, s.p_light, n) - s.pdf).abs() <= 1e-3 * s.pdf);
+                assert!(
+                    matches,
+                    "pdf {} is pdf_li with no face through the point",
+                    s.pdf
+                );
+                Some(s.wi)
+            },
+            |w| first_hit(w).map_or(0.0, |h| l.pdf_li(&ctx, h.p, h.ng)),
+        );
+        // Every sample lands on a face that emits towards the origin.
+        assert_eq!(n_ok.get(), N_SAMPLES, "samples without a facing triangle");
+        r.assert_pass(ALPHA, "area light (small mesh, facing triangles)");
+    }
+
+    /// The density over directions integrates to 1 (midpoint rule over the sphere of
+    /// directions), where sampling the whole mesh by area integrates to the share of its area
+    /// that faces the point.
+    #[test]
+    fn small_mesh_density_integrates_to_one() {
+        /// Grid cells per dimension (cos θ × φ) of the quadrature.
+        const GRID: usize = 1500;
+        let mesh = test_cube();
+        let l = AreaLight::new(Arc::new(Shape::Mesh(mesh.clone())), Spectrum::Constant(1.0));
+        let ctx = LightSampleContext {
+            p: Vec3::ZERO,
+            n: Vec3::ZERO,
+        };
+        let (mut integral, mut whole) = (0.0f64, 0.0f64);
+        for i in 0..GRID {
+            let z = -1.0 + 2.0 * (i as f32 + 0.5) / GRID as f32;
+            for j in 0..GRID {
+                let phi = 2.0 * std::f32::consts::PI * (j as f32 + 0.5) / GRID as f32;
+                let r = (1.0 - z * z).max(0.0).sqrt();
+                let w = Vec3::new(r * phi.cos(), r * phi.sin(), z);
+                let ray = crate::math::Ray::new(Vec3::ZERO, w);
+                if let Some(h) = (0..mesh.triangle_count() as u32)
+                    .filter_map(|k| mesh.intersect_triangle(k, &ray, f32::INFINITY))
+                    .min_by(|a, b| a.t.total_cmp(&b.t))
+                {
+                    integral += f64::from(l.pdf_li(&ctx, h.p, h.ng));
+                    whole += f64::from(l.shape.pdf_solid_angle(ctx.p, h.p, h.ng));
+                }
+            }
+        }
+        let dw = 4.0 * std::f64::consts::PI / (GRID * GRID) as f64;
+        integral *= dw;
+        whole *= dw;
+        assert!((integral - 1.0).abs() < 5e-3, "∫ pdf dω = {integral}");
+        let mut areas = [0.0; FACING_MAX_TRIANGLES];
+        let tris = l.facing.as_ref().unwrap();
+        let facing = AreaLight::facing_areas(tris, ctx.p, &mut areas);
+        let share = f64::from(facing / mesh.area());
+        assert!(share < 0.6, "the test point sees {share} of the area");
+        assert!(
+            (whole - share).abs() < 5e-3,
+            "area sampling: ∫ pdf dω = {whole}, facing share {share}"
+        );
     }
 }

@@ -454,6 +454,20 @@ impl TriangleMesh {
         Some(self.surface_hit(i, h))
     }
 
+    /// Uniform point by area on triangle `i` (density per unit area: 1/its area).
+    #[must_use]
+    pub fn sample_triangle(&self, i: u32, u: Vec2) -> ShapeSample {
+        let [_, b1, b2] = sample_uniform_triangle(u);
+        let (p, ng, _, uv, _) = self.surface_at(i, b1, b2);
+        let [p0, p1, p2] = self.corners(i);
+        ShapeSample {
+            p,
+            n: ng,
+            uv,
+            pdf: 1.0 / (0.5 * (p1 - p0).cross(p2 - p0).length()),
+        }
+    }
+
     /// Uniform point by area: `uc` picks the triangle from the area CDF, `u` the point.
     #[must_use]
     pub fn sample_area(&self, u: Vec2, uc: f32) -> ShapeSample {
