@@ -264,6 +264,17 @@ impl Material {
         matches!(self, Self::Null)
     }
 
+    /// Whether this is a smooth `dielectric` (also two-sided): a delta reflection beside a
+    /// delta refraction, so the refracted direction is known before the lobe is chosen.
+    #[must_use]
+    pub fn is_smooth_dielectric(&self) -> bool {
+        match self {
+            Self::Dielectric(_) => true,
+            Self::TwoSided(m) => m.is_smooth_dielectric(),
+            _ => false,
+        }
+    }
+
     /// Whether a shadow ray may pass through the surface: its BSDF's null transmission
     /// ([`Bsdf::null_transmission`]) is non-zero only for `null` and `thindielectric` (also
     /// two-sided); every other surface stops shadow rays.

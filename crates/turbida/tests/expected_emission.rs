@@ -7,14 +7,23 @@
 //!   "collision or not" is gone.
 //! * A scattering, chromatic medium around an emitting sphere: the same image as the coin,
 //!   with less noise.
-//! * A scene without area lights renders the same bits with the setting on and off.
+//! * Through glass: a chromatic scattering medium inside a smooth dielectric sphere under an
+//!   environment map with a bright patch; the light a flight would bring by refracting out
+//!   and escaping is scored before the flight is drawn. The same image as the coin (flight
+//!   and lobe choice), with less noise.
+//! * A scene without area lights or glass renders the same bits with the setting on and off.
 
 mod common;
 
 use common::{SeedStats, assert_same_image_less_noise, load, render_seeds, render_with};
+use std::path::{Path, PathBuf};
+use turbida::io::image::Image;
 
 /// Renders (seeds) per variant.
 const K: usize = 16;
+/// Renders per variant of the clear glass, whose variance is carried by rarer paths (a
+/// window seen after internal reflections): its estimate needs more of them.
+const K_CLEAR: usize = 64;
 /// Samples per pixel of each render.
 const SPP: u32 = 16;
 /// Bound on the difference of an image mean from the closed form or from the plain
@@ -30,6 +39,20 @@ const MAX_RATIO_ABSORBER: f64 = 0.1;
 /// bases. (Mutations: dropping the spectral ratio of the score fails the image mean by 5.7 se,
 /// scoring the emitter again when the flight reaches it by 34 se.)
 const MAX_RATIO_SCATTERING: f64 = 0.6;
+/// Largest accepted variance ratio for the medium behind glass. Measured 0.53–0.58 over 3
+/// seed bases. (Mutations: scoring the escape again when the path gets there fails the image
+/// mean by 18 se; the weight f·|cos θ|/(1 − F) of the chosen lobe instead of its
+/// expectation f·|cos θ| by 5.2 se.)
+const MAX_RATIO_GLASS: f64 = 0.75;
+/// The same for clear glass (vacuum inside: only the lobe choice's coin is removed).
+/// Measured 0.62–0.80 over 3 seed bases (without the vacuum case 1.04).
+const MAX_RATIO_CLEAR_GLASS: f64 = 0.95;
+/// The environment map of the glass scene: `MAP_W` × `MAP_H` texels of `MAP_DIM`, and a
+/// patch of `MAP_BRIGHT` (a window) above and behind the sphere.
+const MAP_W: usize = 32;
+const MAP_H: usize = 16;
+const MAP_DIM: f32 = 0.2;
+const MAP_BRIGHT: f32 = 40.0;
 
 /// A lamp (a rectangle of radiance 1 facing the camera) at depth `depth` inside a cube of
 /// absorbing medium (σt, albedo 0) seen head-on; the view shows only the lamp.
@@ -77,8 +100,51 @@ fn scattering(expected: bool, lamp: bool) -> String {
     )
 }
 
+/// The map of [`glass`], written once under the test's temporary directory.
+fn window_map() -> PathBuf {
+    let dir = Path::new(env!("CARGO_TARGET_TMPDIR")).join("expected_emission");
+    std::fs::create_dir_all(&dir).unwrap();
+    let path = dir.join("window.exr");
+    let mut img = Image::new(MAP_W, MAP_H);
+    for (k, p) in img.data.iter_mut().enumerate() {
+        let (x, y) = (k % MAP_W, k / MAP_W);
+        let window = (3..6).contains(&y) && (10..14).contains(&x);
+        *p = [if window { MAP_BRIGHT } else { MAP_DIM }; 3];
+    }
+    img.write(&path, 0.0).unwrap();
+    path
+}
+
+/// A sphere of chromatic, scattering medium (if `milk`, else vacuum) behind a smooth
+/// dielectric (no light can be sampled from inside it) under the window map.
+fn glass(expected: bool, map: &Path, milk: bool) -> String {
+    let interior = if milk {
+        r#", "interior": {"type": "ref", "id": "milk"}"#
+    } else {
+        ""
+    };
+    format!(
+        r#"{{"type": "scene",
+        "integrator": {{"type": "volpath", "max_depth": 12, "expected_emission": {expected}}},
+        "sensor": {{"type": "perspective", "fov": 35,
+            "to_world": [{{"lookat": {{"origin": [0, 0.5, 4], "target": [0, 0, 0]}}}}],
+            "film": {{"type": "hdrfilm", "width": 24, "height": 24, "rfilter": {{"type": "box"}}}},
+            "sampler": {{"type": "independent", "sample_count": {SPP}}}}},
+        "env": {{"type": "envmap", "filename": "{}"}},
+        "milk": {{"type": "homogeneous", "sigma_t": [0.6, 0.9, 0.7], "albedo": [0.95, 0.7, 0.9]}},
+        "ball": {{"type": "sphere", "radius": 1.0,
+                  "bsdf": {{"type": "dielectric", "int_ior": 2.0}}{interior}}}
+        }}"#,
+        map.display()
+    )
+}
+
 fn stats(json: &str, first_seed: u32) -> SeedStats {
-    let s = render_seeds(&load(json), SPP, K, first_seed);
+    stats_k(json, K, first_seed)
+}
+
+fn stats_k(json: &str, k: usize, first_seed: u32) -> SeedStats {
+    let s = render_seeds(&load(json), SPP, k, first_seed);
     assert_eq!(s.nonfinite_samples, 0, "non-finite samples");
     s
 }
@@ -125,11 +191,34 @@ fn expected_emission_keeps_the_image_and_lowers_the_noise() {
     );
 }
 
-/// Without area lights there is nothing to score: the same bits.
 #[test]
-fn scenes_without_area_lights_are_unchanged() {
+fn light_escaping_through_glass_keeps_the_image_and_lowers_the_noise() {
+    let map = window_map();
+    let on = load(&glass(true, &map, true));
+    assert_eq!(on.escape_media, [true]);
+    for (milk, k, max_ratio, what) in [
+        (true, K, MAX_RATIO_GLASS, "milk"),
+        (false, K_CLEAR, MAX_RATIO_CLEAR_GLASS, "clear"),
+    ] {
+        let expected = stats_k(&glass(true, &map, milk), k, 1);
+        let coin = stats_k(&glass(false, &map, milk), k, 1001);
+        assert_same_image_less_noise(
+            &expected,
+            &coin,
+            K_SIGMA,
+            0.02,
+            max_ratio,
+            &format!("expected escape through {what} glass vs the coin"),
+        );
+    }
+}
+
+/// Without area lights or glass there is nothing to score: the same bits.
+#[test]
+fn scenes_without_area_lights_or_glass_are_unchanged() {
     let on = load(&scattering(true, false));
     assert!(on.emitter_bounds.is_empty());
+    assert_eq!(on.escape_media, [false]);
     let a = render_with(&on, 4, 7, 1);
     let b = render_with(&load(&scattering(false, false)), 4, 7, 1);
     assert_eq!(a.image.data, b.image.data);

@@ -32,7 +32,8 @@ pub struct IntegratorSettings {
     /// exp(−σa·t) (see `volpath`'s *Absorption as a weight*).
     pub absorption_as_weight: bool,
     /// `volpath`: in a medium without null collisions, the emitter a flight would reach
-    /// unscattered is scored with the probability of reaching it (see `volpath`'s *Expected
+    /// unscattered, or the infinite light it would see by refracting out through a smooth
+    /// dielectric, is scored with the probability of reaching it (see `volpath`'s *Expected
     /// emission*).
     pub expected_emission: bool,
 }

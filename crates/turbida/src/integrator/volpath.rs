@@ -74,12 +74,35 @@
 //! every tentative collision of such a medium ends the flight (no null collisions), P is
 //! known before the flight is drawn ([`crate::tracking::free_flight`]), and the emission is
 //! scored at once with weight P and the spectral-MIS ratios the flight would carry there;
-//! a flight that then does reach the emitter scores nothing more. This is the conditional
-//! expectation of the same estimator given the ray (Rao–Blackwellisation), so it is unbiased
-//! and its variance is never larger. The surface is queried up to the exit from the emitters'
-//! boxes ([`Scene::emitter_exit`]) instead of only up to the first collision.
-//! (`expected_emission`, on by default; `false` scores by the coin.) Where the flight ends
-//! on another surface (a `null` boundary with the emitter behind it), nothing changes.
+//! a flight that then does reach the emitter scores nothing more. Its expectation over the
+//! flight is the coin's, so it is unbiased. It is not the conditional expectation of the
+//! whole estimator: a flight that collides still goes on to bring the light c of its
+//! continuation. Per ray, with the emitter's radiance L (times the path weight), the coin's
+//! second moment exceeds the new one by P·(1 − P)·L·(L − 2c): it gains where the emitter is
+//! brighter than twice what a scattered continuation brings back, as a lamp in a medium is.
+//! The surface is queried up to the exit from the emitters' boxes ([`Scene::emitter_exit`])
+//! instead of only up to the first collision. (`expected_emission`, on by default; `false`
+//! scores by the coin.) Where the flight ends on another surface (a `null` boundary with the
+//! emitter behind it), nothing changes.
+//!
+//! **Through glass.** Where the surface the flight would reach is a smooth `dielectric` with
+//! vacuum beyond (a medium in a glass under an environment map, [`Scene::escape_media`]), the
+//! flight's light is known too once its ray is: refracted with the expected weight of the
+//! lobe choice, (1 − F)·f·|cos θ|/pdf = f·|cos θ|, along a direction fixed by the surface,
+//! to the infinite lights if the refracted ray escapes. It is scored at once with P, and the
+//! path that then reaches the surface, refracts and escapes scores nothing more; the
+//! reflection and everything after it are unchanged. It removes the coins of the flight and
+//! of the Fresnel choice from the light seen through the glass, which is what varies most
+//! under a map with bright windows. It costs a full query for the flight's surface and one
+//! for the refracted ray (`escape_through_dielectric`); the path that refracts and escapes
+//! then needs no query of its own. At a vertex reached through vacuum (clear glass, or the
+//! vacuum Mitsuba's scenes leave inside a sphere outside a nested one) the flight had no
+//! coin, and the escape is scored at the vertex with the expectation over the lobe choice.
+//!
+//! | scene (same measures) | MSE | instructions |
+//! |---|---|---|
+//! | homo_dielectric_envmap (a medium in two water spheres under `museum.exr`) | −31 % | +21 % |
+//! | the other peer scenes (no smooth dielectric) | 0 | 0 |
 //!
 //! An emitter embedded in a dense medium (homo_emitter_inside_medium: a torus lamp inside
 //! σt = 5) is seen through it, and scattered light finds it by phase sampling: there the
@@ -244,6 +267,8 @@ fn trace(
     } = start;
     let mut rng = sampler.rng();
     let n_lights = scene.lights.len();
+    // See `escape_scored` below.
+    let mut skip_escape = false;
 
     for segment in 0u32.. {
         // A branch that reached its first vertex in a medium (or crossed a null boundary)
@@ -258,6 +283,12 @@ fn trace(
         // The emission of the surface this flight ends on was scored with the probability of
         // reaching it (see *Expected emission*), so reaching it scores nothing more.
         let mut emission_scored = false;
+        // The same for the escape beyond the smooth dielectric this flight ends on.
+        let mut escape_scored = false;
+        // The surface hit of the flight's closest surface, where it was built already.
+        let mut known_hit: Option<(ClosestHit, crate::shape::SurfaceHit)> = None;
+        // This segment follows the refraction whose escape the last flight scored.
+        let escape_was_scored = std::mem::take(&mut skip_escape);
         // ---- Transport through the current medium up to the next surface --------------------
         if let Some(mi) = medium {
             let inst = &scene.media[mi as usize];
@@ -315,6 +346,44 @@ fn trace(
                         wl,
                     );
                 }
+            } else if settings.expected_emission
+                && !inst.medium.has_null_collisions()
+                && depth + 2 <= max_depth
+                && scene.escapes_through_dielectric(medium)
+                && let Some(closest) = surface.up_to(t_max).copied()
+                && scene.shape_info[closest.shape as usize].light.is_none()
+                && scene.materials[scene.shape_info[closest.shape as usize].material as usize]
+                    .is_smooth_dielectric()
+            {
+                // The same through a smooth dielectric: the flight would refract out, with
+                // the expected weight of the lobe choice, and escape to the infinite lights.
+                let hit = scene.aggregate.surface_hit(&ray, &closest);
+                let info = &scene.shape_info[closest.shape as usize];
+                let frame = Frame::from_zx(hit.ns, hit.dpdu);
+                let bsdf = scene.materials[info.material as usize].bsdf(hit.uv, wl);
+                if let Some(esc) = escape_through_dielectric(
+                    scene,
+                    info,
+                    &bsdf,
+                    &frame,
+                    frame.to_local(-ray.d),
+                    &hit,
+                    medium,
+                    wl,
+                ) {
+                    escape_scored = true;
+                    let (p_pass, ratio) = free_flight(&ray, closest.t(), majorants);
+                    if p_pass > 0.0 {
+                        let mut beta_p = beta * ratio * esc.weight * p_pass;
+                        if let Some((sigma_a, _)) = absorb {
+                            beta_p *= (-(sigma_a * (hit.p - ray.o).length())).exp();
+                        }
+                        // After a delta lobe the escape takes no MIS weight.
+                        l += beta_p * esc.le / (r_u * ratio).average();
+                    }
+                }
+                // The vertex reuses the hit if the flight gets there.
+                known_hit = Some((closest, hit));
             }
             let t_maj = sample_flight_to_surface(
                 &ray,
@@ -450,7 +519,12 @@ fn trace(
             }
             pending_absorption = absorb.map(|(sigma_a, _)| (sigma_a, p_last));
         }
-        let hit = surface.finish();
+        // The refracted ray whose escape was scored is known to escape: no query.
+        let hit = if escape_was_scored && medium.is_none() {
+            None
+        } else {
+            surface.finish()
+        };
         if let Some((sigma_a, p_last)) = pending_absorption.take() {
             let t_end = hit.as_ref().map_or(t_max, ClosestHit::t);
             let d = (ray.at(t_end) - p_last).length();
@@ -466,7 +540,7 @@ fn trace(
 
         // ---- Escape: infinite lights ---------------------------------------------------------
         let Some(closest) = hit else {
-            if !(depth == 0 && settings.hide_emitters) {
+            if !escape_was_scored && !(depth == 0 && settings.hide_emitters) {
                 for &li in &scene.infinite_lights {
                     let light = &scene.lights[li as usize];
                     let le = light.le(ray.d, wl);
@@ -495,7 +569,10 @@ fn trace(
             ray = Ray::new(offset_ray_origin(p, ng, ray.d), ray.d);
             continue;
         }
-        let hit = scene.aggregate.surface_hit(&ray, &closest);
+        let hit = match known_hit {
+            Some((c, h)) if c == closest => h,
+            _ => scene.aggregate.surface_hit(&ray, &closest),
+        };
 
         // ---- Emission of a surface that was hit -----------------------------------------------
         if let Some(li) = info.light
@@ -540,6 +617,21 @@ fn trace(
 
         // ---- Next-event estimation at a surface (needs a vertex that can still scatter) --------
         let can_scatter = depth + 2 <= max_depth;
+        // Expected emission through glass at a vertex reached through vacuum (module
+        // documentation): the flight had no coin, the lobe choice has.
+        if settings.expected_emission
+            && medium.is_none()
+            && !escape_scored
+            && can_scatter
+            && !scene.infinite_lights.is_empty()
+            && info.light.is_none()
+            && material.is_smooth_dielectric()
+            && let Some(esc) =
+                escape_through_dielectric(scene, info, &bsdf, &frame, wo, &hit, None, wl)
+        {
+            l += beta * esc.weight * esc.le / r_u.average();
+            escape_scored = true;
+        }
         if can_scatter && n_lights > 0 && flags.is_non_specular() {
             let ctx = surface_ctx;
             l += sample_ld_surface(
@@ -601,6 +693,8 @@ fn trace(
             specular_bounce = bs.flags.is_specular();
             prev_ctx = surface_ctx;
         }
+        // The escape this refraction leads to was scored by the flight that reached it.
+        skip_escape = escape_scored && bs.flags == BsdfFlags::SPECULAR_TRANSMISSION;
         if bs.flags.contains(BsdfFlags::TRANSMISSION) {
             eta_scale *= bs.eta * bs.eta;
             medium = medium_after(info, medium, wi_world, hit.ng);
@@ -786,6 +880,68 @@ fn surface_emission(
             * light.pdf_li(prev_ctx, ray.d, hit.p, hit.ng);
         beta * le / (r_u + r_l * p_l).average()
     }
+}
+
+/// What a flight that reaches the smooth dielectric at `hit` unscattered brings from the
+/// infinite lights through it: see [`escape_through_dielectric`].
+struct Escape {
+    /// The expected weight of the refraction over the lobe choice: f·|cos θ| of the refracted
+    /// lobe (chosen with probability 1 − F, or split off with weight 1 − F, and then weighing
+    /// f·|cos θ|/(1 − F)).
+    weight: SampledSpectrum,
+    /// The infinite lights' radiance along the refracted ray.
+    le: SampledSpectrum,
+}
+
+/// The light a path in `medium` that reaches the smooth dielectric at `hit` (`info`, its
+/// `bsdf` in `frame`, `wo` local) brings by refracting into vacuum and escaping the scene
+/// (see *Expected emission* in the module documentation); `None` where the refracted ray
+/// does not escape (total internal reflection, another medium beyond, a surface in the way,
+/// a ray that enters the shape) or brings nothing.
+#[allow(clippy::too_many_arguments)]
+fn escape_through_dielectric(
+    scene: &Scene,
+    info: &ShapeInfo,
+    bsdf: &crate::bsdf::Bsdf,
+    frame: &Frame,
+    wo: Vec3,
+    hit: &crate::shape::SurfaceHit,
+    medium: Option<u32>,
+    wl: &SampledWavelengths,
+) -> Option<Escape> {
+    if wo.z == 0.0 {
+        return None;
+    }
+    // u = 1 lies in the refraction's interval of the lobe choice wherever there is one; the
+    // vertex builds the same frame and lobe, so the ray below is the one it follows.
+    let refraction = bsdf.sample_f(wo, 1.0, crate::math::Vec2::ZERO, TransportMode::Radiance)?;
+    if refraction.flags != BsdfFlags::SPECULAR_TRANSMISSION
+        || refraction.pdf.is_nan()
+        || refraction.pdf <= 0.0
+    {
+        return None;
+    }
+    let wi = frame.to_world(refraction.wi);
+    // A ray that enters the shape meets it again (shapes that bound media are closed).
+    if wi.dot(hit.ng) <= 0.0 || medium_after(info, medium, wi, hit.ng).is_some() {
+        return None;
+    }
+    let escape = Ray::new(offset_ray_origin(hit.p, hit.ng, wi), wi);
+    if scene
+        .aggregate
+        .intersect_t(&escape, f32::INFINITY)
+        .is_some()
+    {
+        return None;
+    }
+    let le = scene
+        .infinite_lights
+        .iter()
+        .fold(SampledSpectrum::ZERO, |acc, &li| {
+            acc + scene.lights[li as usize].le(wi, wl)
+        });
+    let weight = refraction.f * refraction.wi.z.abs();
+    (!le.is_zero() && !weight.is_zero()).then_some(Escape { weight, le })
 }
 
 /// How far ahead of a tentative collision the scene is queried: one query covers the next

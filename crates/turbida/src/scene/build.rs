@@ -301,6 +301,12 @@ impl Builder<'_> {
             &self.materials,
             &lights,
         );
+        let escape_media = super::visibility::escape_media(
+            self.media.len(),
+            &shape_info,
+            &self.materials,
+            &lights,
+        );
         let shadow_stops = shape_info
             .iter()
             .map(|i| !self.materials[i.material as usize].transmits_shadow_rays())
@@ -335,6 +341,7 @@ impl Builder<'_> {
             nee_blocked,
             shadow_stops,
             emitter_bounds,
+            escape_media,
         })
     }
 

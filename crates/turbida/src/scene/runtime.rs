@@ -115,6 +115,9 @@ pub struct Scene {
     /// World bounds of the emitting shapes (area lights), or of their union where there are
     /// more than [`MAX_EMITTER_BOUNDS`]; empty without area lights.
     pub emitter_bounds: Vec<Bounds3>,
+    /// Per medium: a flight in it may leave through a smooth dielectric into vacuum and
+    /// escape to an infinite light (see `visibility.rs`, [`Scene::escapes_through_dielectric`]).
+    pub escape_media: Vec<bool>,
 }
 
 /// Area lights tested one box each by [`Scene::emitter_entry`]; more share one box.
@@ -126,6 +129,14 @@ impl Scene {
     #[inline]
     pub fn nee_blocked(&self, medium: Option<u32>) -> bool {
         medium.is_some_and(|m| self.nee_blocked[m as usize])
+    }
+
+    /// Whether a flight in `medium` may refract out through a smooth dielectric into vacuum
+    /// and escape to an infinite light.
+    #[must_use]
+    #[inline]
+    pub fn escapes_through_dielectric(&self, medium: Option<u32>) -> bool {
+        medium.is_some_and(|m| self.escape_media[m as usize])
     }
 
     /// The largest ray parameter in `[0, t_max]` at which `ray` is inside the bounds of an

@@ -60,6 +60,32 @@ pub fn nee_blocked_media(
         .collect()
 }
 
+/// `escapes[m]` for each medium `m`: true when some smooth dielectric ([`Material::is_smooth_dielectric`])
+/// has `m` on one side and vacuum on the other, and the scene has an infinite light. A
+/// flight in `m` that reaches such a surface may refract out and escape to the infinite
+/// lights: volpath's *Expected emission* scores that light before the flight is drawn.
+#[must_use]
+pub fn escape_media(
+    n_media: usize,
+    shape_info: &[ShapeInfo],
+    materials: &[Material],
+    lights: &[Light],
+) -> Vec<bool> {
+    let has_infinite = lights.iter().any(Light::is_infinite);
+    (0..n_media as u32)
+        .map(|m| {
+            has_infinite
+                && shape_info.iter().any(|info| {
+                    materials[info.material as usize].is_smooth_dielectric()
+                        && matches!(
+                            (info.interior, info.exterior),
+                            (Some(i), None) | (None, Some(i)) if i == m
+                        )
+                })
+        })
+        .collect()
+}
+
 /// Whether two closed boxes share a point.
 fn overlaps(a: &Bounds3, b: &Bounds3) -> bool {
     a.min.cmple(b.max).all() && b.min.cmple(a.max).all()
@@ -135,6 +161,45 @@ mod tests {
         let outer = r#", "shell": {"type": "sphere", "radius": 0.1, "center": [5, 0, 0],
             "bsdf": {"type": "null"}, "exterior": {"type": "ref", "id": "m"}}"#;
         assert_eq!(blocked(&scene(GLASS, outer, "")), [false]);
+    }
+
+    fn escapes(json: &str) -> Vec<bool> {
+        let desc = SceneDesc::from_json_str(json, None).expect("scene parses");
+        build(&desc, None, None).expect("scene builds").escape_media
+    }
+
+    #[test]
+    fn a_medium_in_glass_under_an_environment_may_escape() {
+        assert_eq!(escapes(&scene(GLASS, "", "")), [true]);
+        let twosided = r#"{"type": "twosided", "bsdf": {"type": "dielectric"}}"#;
+        assert_eq!(escapes(&scene(twosided, "", "")), [true]);
+        // Not through other boundaries.
+        for bsdf in [
+            r#"{"type": "null"}"#,
+            r#"{"type": "thindielectric"}"#,
+            r#"{"type": "roughdielectric", "alpha": 0.2}"#,
+            r#"{"type": "diffuse"}"#,
+        ] {
+            assert_eq!(escapes(&scene(bsdf, "", "")), [false], "{bsdf}");
+        }
+        // Not into another medium.
+        let outside = scene(
+            GLASS,
+            r#", "air": {"type": "homogeneous", "sigma_t": 0.1}"#,
+            "",
+        )
+        .replace(
+            r#""interior": {"type": "ref", "id": "m"}"#,
+            r#""interior": {"type": "ref", "id": "m"}, "exterior": {"type": "ref", "id": "air"}"#,
+        );
+        assert_eq!(escapes(&outside), [false, false]);
+        // Without an infinite light there is nothing to escape to.
+        let no_env = scene(GLASS, "", "").replace(
+            r#""env": {"type": "constant", "radiance": [1, 1, 1]},"#,
+            r#""p": {"type": "point", "position": [0, 3, 0], "intensity": 5},"#,
+        );
+        assert_ne!(no_env, scene(GLASS, "", ""));
+        assert_eq!(escapes(&no_env), [false]);
     }
 
     /// Skipping the shadow rays changes nothing but the work: the glass sphere of medium
