@@ -11,6 +11,9 @@
 //!   environment map with a bright patch; the light a flight would bring by refracting out
 //!   and escaping is scored before the flight is drawn. The same image as the coin (flight
 //!   and lobe choice), with less noise.
+//! * Under a constant environment the light through glass is no brighter than the
+//!   environment's mean, where the expectation would add noise (`ESCAPE_CONTRAST`): the same
+//!   bits with the setting on and off.
 //! * A scene without area lights or glass renders the same bits with the setting on and off.
 
 mod common;
@@ -39,13 +42,14 @@ const MAX_RATIO_ABSORBER: f64 = 0.1;
 /// bases. (Mutations: dropping the spectral ratio of the score fails the image mean by 5.7 se,
 /// scoring the emitter again when the flight reaches it by 34 se.)
 const MAX_RATIO_SCATTERING: f64 = 0.6;
-/// Largest accepted variance ratio for the medium behind glass. Measured 0.53–0.58 over 3
+/// Largest accepted variance ratio for the medium behind glass. Measured 0.53–0.57 over 3
 /// seed bases. (Mutations: scoring the escape again when the path gets there fails the image
-/// mean by 18 se; the weight f·|cos θ|/(1 − F) of the chosen lobe instead of its
-/// expectation f·|cos θ| by 5.2 se.)
+/// mean by 13 se; the weight f·|cos θ|/(1 − F) of the chosen lobe instead of its
+/// expectation f·|cos θ| by 4.2 se; scoring it under a constant sky, without
+/// `ESCAPE_CONTRAST`, changes the bits of `glass_under_a_constant_sky_keeps_the_coins`.)
 const MAX_RATIO_GLASS: f64 = 0.75;
 /// The same for clear glass (vacuum inside: only the lobe choice's coin is removed).
-/// Measured 0.62–0.80 over 3 seed bases (without the vacuum case 1.04).
+/// Measured 0.60–0.76 over 3 seed bases (without the vacuum case 1.04).
 const MAX_RATIO_CLEAR_GLASS: f64 = 0.95;
 /// The environment map of the glass scene: `MAP_W` × `MAP_H` texels of `MAP_DIM`, and a
 /// patch of `MAP_BRIGHT` (a window) above and behind the sphere.
@@ -118,6 +122,15 @@ fn window_map() -> PathBuf {
 /// A sphere of chromatic, scattering medium (if `milk`, else vacuum) behind a smooth
 /// dielectric (no light can be sampled from inside it) under the window map.
 fn glass(expected: bool, map: &Path, milk: bool) -> String {
+    glass_under(
+        expected,
+        &format!(r#"{{"type": "envmap", "filename": "{}"}}"#, map.display()),
+        milk,
+    )
+}
+
+/// The same sphere under the environment `env` (JSON).
+fn glass_under(expected: bool, env: &str, milk: bool) -> String {
     let interior = if milk {
         r#", "interior": {"type": "ref", "id": "milk"}"#
     } else {
@@ -130,12 +143,11 @@ fn glass(expected: bool, map: &Path, milk: bool) -> String {
             "to_world": [{{"lookat": {{"origin": [0, 0.5, 4], "target": [0, 0, 0]}}}}],
             "film": {{"type": "hdrfilm", "width": 24, "height": 24, "rfilter": {{"type": "box"}}}},
             "sampler": {{"type": "independent", "sample_count": {SPP}}}}},
-        "env": {{"type": "envmap", "filename": "{}"}},
+        "env": {env},
         "milk": {{"type": "homogeneous", "sigma_t": [0.6, 0.9, 0.7], "albedo": [0.95, 0.7, 0.9]}},
         "ball": {{"type": "sphere", "radius": 1.0,
                   "bsdf": {{"type": "dielectric", "int_ior": 2.0}}{interior}}}
-        }}"#,
-        map.display()
+        }}"#
     )
 }
 
@@ -211,6 +223,19 @@ fn light_escaping_through_glass_keeps_the_image_and_lowers_the_noise() {
             &format!("expected escape through {what} glass vs the coin"),
         );
     }
+}
+
+/// Under a constant sky (and a forward-scattering milk, whose scattered light is nearly the
+/// sky's) the expectation would raise the variance: the coins are kept, bit for bit.
+#[test]
+fn glass_under_a_constant_sky_keeps_the_coins() {
+    let env = r#"{"type": "constant", "radiance": [1, 1, 1]}"#;
+    let on = load(&glass_under(true, env, true));
+    assert_eq!(on.escape_media, [true]);
+    assert!(on.escape_min_radiance > 1.9, "{}", on.escape_min_radiance);
+    let a = render_with(&on, 4, 7, 1);
+    let b = render_with(&load(&glass_under(false, env, true)), 4, 7, 1);
+    assert_eq!(a.image.data, b.image.data);
 }
 
 /// Without area lights or glass there is nothing to score: the same bits.

@@ -93,7 +93,10 @@
 //! path that then reaches the surface, refracts and escapes scores nothing more; the
 //! reflection and everything after it are unchanged. It removes the coins of the flight and
 //! of the Fresnel choice from the light seen through the glass, which is what varies most
-//! under a map with bright windows. It costs a full query for the flight's surface and one
+//! under a map with bright windows. By the second-moment difference above it pays only for
+//! light brighter than what a scattered continuation brings: it is scored where the
+//! transmitted radiance exceeds [`crate::scene::ESCAPE_CONTRAST`] times the environment's
+//! mean, and the coins are kept elsewhere (under a constant sky, everywhere). It costs a full query for the flight's surface and one
 //! for the refracted ray (`escape_through_dielectric`); the path that refracts and escapes
 //! then needs no query of its own. At a vertex reached through vacuum (clear glass, or the
 //! vacuum Mitsuba's scenes leave inside a sphere outside a nested one) the flight had no
@@ -101,7 +104,7 @@
 //!
 //! | scene (same measures) | MSE | instructions |
 //! |---|---|---|
-//! | homo_dielectric_envmap (a medium in two water spheres under `museum.exr`) | −31 % | +21 % |
+//! | homo_dielectric_envmap (a medium in two water spheres under `museum.exr`) | −32 % | +17 % |
 //! | the other peer scenes (no smooth dielectric) | 0 | 0 |
 //!
 //! An emitter embedded in a dense medium (homo_emitter_inside_medium: a torus lamp inside
@@ -926,6 +929,21 @@ fn escape_through_dielectric(
     if wi.dot(hit.ng) <= 0.0 || medium_after(info, medium, wi, hit.ng).is_some() {
         return None;
     }
+    let le = scene
+        .infinite_lights
+        .iter()
+        .fold(SampledSpectrum::ZERO, |acc, &li| {
+            acc + scene.lights[li as usize].le(wi, wl)
+        });
+    let weight = refraction.f * refraction.wi.z.abs();
+    // Only light brighter than what a scattered continuation brings, estimated by the
+    // environment's mean, gains from it ([`crate::scene::ESCAPE_CONTRAST`]); the rest keeps
+    // the coins, and its ray needs no query here. Both sides of the comparison are outside
+    // radiance: the transmitted share 1 − F, without the η² by which radiance is denser
+    // inside, which a scattered continuation carries too.
+    if refraction.pdf * le.average() <= scene.escape_min_radiance {
+        return None;
+    }
     let escape = Ray::new(offset_ray_origin(hit.p, hit.ng, wi), wi);
     if scene
         .aggregate
@@ -934,14 +952,7 @@ fn escape_through_dielectric(
     {
         return None;
     }
-    let le = scene
-        .infinite_lights
-        .iter()
-        .fold(SampledSpectrum::ZERO, |acc, &li| {
-            acc + scene.lights[li as usize].le(wi, wl)
-        });
-    let weight = refraction.f * refraction.wi.z.abs();
-    (!le.is_zero() && !weight.is_zero()).then_some(Escape { weight, le })
+    Some(Escape { weight, le })
 }
 
 /// How far ahead of a tentative collision the scene is queried: one query covers the next

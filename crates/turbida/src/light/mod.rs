@@ -186,6 +186,17 @@ impl Light {
         }
     }
 
+    /// Mean radiance luminance over the sphere of directions of a light at infinity that rays
+    /// escaping the scene see (constant, envmap); 0 for every other light.
+    #[must_use]
+    pub fn mean_escape_luminance(&self) -> f32 {
+        match self {
+            Self::Constant(l) => luminance(&l.radiance),
+            Self::EnvMap(l) => l.mean_luminance(),
+            _ => 0.0,
+        }
+    }
+
     /// Where the light's emitting points lie: the position of a point or spot light, an area
     /// light's shape bounds; `None` for lights at infinity.
     #[must_use]

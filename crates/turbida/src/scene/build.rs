@@ -307,6 +307,11 @@ impl Builder<'_> {
             &self.materials,
             &lights,
         );
+        let escape_min_radiance = super::runtime::ESCAPE_CONTRAST
+            * lights
+                .iter()
+                .map(crate::light::Light::mean_escape_luminance)
+                .sum::<f32>();
         let shadow_stops = shape_info
             .iter()
             .map(|i| !self.materials[i.material as usize].transmits_shadow_rays())
@@ -342,6 +347,7 @@ impl Builder<'_> {
             shadow_stops,
             emitter_bounds,
             escape_media,
+            escape_min_radiance,
         })
     }
 

@@ -14,7 +14,9 @@ use std::path::Path;
 pub use build::{MAX_PIXELS, MAX_RESOLUTION, build, build_with_arrays};
 pub use desc::{PluginDesc, SceneDesc};
 pub use media::{GridArray, MAX_GRID_VOXELS};
-pub use runtime::{FilmSettings, MediumInstance, SamplerKind, SamplerSettings, Scene, ShapeInfo};
+pub use runtime::{
+    ESCAPE_CONTRAST, FilmSettings, MediumInstance, SamplerKind, SamplerSettings, Scene, ShapeInfo,
+};
 
 /// The built-in default scene, as JSON.
 pub const DEFAULT_SCENE_JSON: &str = include_str!("default_scene.json");

@@ -118,7 +118,26 @@ pub struct Scene {
     /// Per medium: a flight in it may leave through a smooth dielectric into vacuum and
     /// escape to an infinite light (see `visibility.rs`, [`Scene::escapes_through_dielectric`]).
     pub escape_media: Vec<bool>,
+    /// The least radiance (averaged over the path's wavelengths, times the refraction's
+    /// share 1 − F) that volpath scores as expected emission through glass: below it the
+    /// coins are kept. See [`ESCAPE_CONTRAST`].
+    pub escape_min_radiance: f32,
 }
+
+/// Expected emission through glass (volpath's *Expected emission*) replaces the coin of a
+/// flight that would bring radiance L unscattered by its expectation; per ray that lowers
+/// the second moment by P·(1 − P)·L·(L − 2c), where c is what a scattered continuation
+/// brings, and raises it where L < 2c. With c estimated by the mean radiance L̄ of the
+/// environment, it is used only where the transmitted radiance (1 − F)·L exceeds this many
+/// times L̄: under a constant sky it never is, under a map with bright windows it is for the
+/// windows. Measured on homo_dielectric_envmap (64², 64 spp, 6 seeds): MSE 4.51e-3 with no
+/// threshold, 4.35e-3, 4.34e-3, 4.44e-3, 4.94e-3 at 1, 2, 4, 8 L̄; 6.56e-3 without expected
+/// escape. L̄ underestimates c where the medium scatters forward the light of the bright part
+/// itself: a slab of albedo 0.5, τ = 1, g = 0.9 behind index-matched glass under a half-space
+/// sky (L = 2 L̄, c ≈ 0.9 L) had 25 times the variance of the coin in T without the threshold
+/// and 9 times with 2 L̄ (`tests/python/test_slab.py`). 4 L̄ keeps the coins there, for 2 %
+/// more MSE than 2 L̄ on the peer scene.
+pub const ESCAPE_CONTRAST: f32 = 4.0;
 
 /// Area lights tested one box each by [`Scene::emitter_entry`]; more share one box.
 pub const MAX_EMITTER_BOUNDS: usize = 8;
