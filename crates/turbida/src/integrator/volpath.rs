@@ -96,9 +96,10 @@
 //! under a map with bright windows. By the second-moment difference above it pays only for
 //! light brighter than what a scattered continuation brings: it is scored where the
 //! transmitted radiance exceeds [`crate::scene::ESCAPE_CONTRAST`] times the environment's
-//! mean, and the coins are kept elsewhere (under a constant sky, everywhere). It costs a full query for the flight's surface and one
-//! for the refracted ray (`escape_through_dielectric`); the path that refracts and escapes
-//! then needs no query of its own. At a vertex reached through vacuum (clear glass, or the
+//! mean, and the coins are kept elsewhere (under a constant sky, everywhere). It costs a
+//! full query for the flight's surface and, for bright directions, one for the refracted ray
+//! (`escape_through_dielectric`); the path that refracts and escapes then needs no query of
+//! its own. At a vertex reached through vacuum (clear glass, or the
 //! vacuum Mitsuba's scenes leave inside a sphere outside a nested one) the flight had no
 //! coin, and the escape is scored at the vertex with the expectation over the lobe choice.
 //!

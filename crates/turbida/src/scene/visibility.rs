@@ -60,10 +60,11 @@ pub fn nee_blocked_media(
         .collect()
 }
 
-/// `escapes[m]` for each medium `m`: true when some smooth dielectric ([`Material::is_smooth_dielectric`])
-/// has `m` on one side and vacuum on the other, and the scene has an infinite light. A
-/// flight in `m` that reaches such a surface may refract out and escape to the infinite
-/// lights: volpath's *Expected emission* scores that light before the flight is drawn.
+/// `escapes[m]` for each medium `m`: true when some smooth dielectric
+/// ([`Material::is_smooth_dielectric`]) has `m` on one side and vacuum on the other, and the
+/// scene has an infinite light. A flight in `m` that reaches such a surface may refract out
+/// and escape to the infinite lights: volpath's *Expected emission* scores that light before
+/// the flight is drawn.
 #[must_use]
 pub fn escape_media(
     n_media: usize,
