@@ -102,7 +102,7 @@ fn trace(
                     power_heuristic(
                         prev_bsdf_pdf,
                         scene.light_sampler.pmf(prev_ctx.p, li as usize)
-                            * light.pdf_li(&prev_ctx, ray.d, ray.o, ray.d),
+                            * light.pdf_li(&prev_ctx, ray.d, ray.o, ray.d, 0),
                     )
                 };
                 l += beta * le * w;
@@ -125,7 +125,7 @@ fn trace(
                         power_heuristic(
                             prev_bsdf_pdf,
                             scene.light_sampler.pmf(prev_ctx.p, li as usize)
-                                * light.pdf_li(&prev_ctx, ray.d, hit.p, hit.ng),
+                                * light.pdf_li(&prev_ctx, ray.d, hit.p, hit.ng, hit.prim),
                         )
                     };
                     l += beta * le * w;

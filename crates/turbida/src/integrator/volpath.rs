@@ -555,7 +555,7 @@ fn trace(
                         l += beta * le / r_u.average();
                     } else {
                         let p_l = scene.light_sampler.pmf(prev_ctx.p, li as usize)
-                            * light.pdf_li(&prev_ctx, ray.d, ray.o, ray.d);
+                            * light.pdf_li(&prev_ctx, ray.d, ray.o, ray.d, 0);
                         l += beta * le / (r_u + r_l * p_l).average();
                     }
                 }
@@ -881,7 +881,7 @@ fn surface_emission(
         beta * le / r_u.average()
     } else {
         let p_l = scene.light_sampler.pmf(prev_ctx.p, li as usize)
-            * light.pdf_li(prev_ctx, ray.d, hit.p, hit.ng);
+            * light.pdf_li(prev_ctx, ray.d, hit.p, hit.ng, hit.prim);
         beta * le / (r_u + r_l * p_l).average()
     }
 }

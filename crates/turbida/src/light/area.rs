@@ -4,14 +4,16 @@
 
 use std::sync::Arc;
 
+use super::emitter_tree::{EmitterTree, EmitterTriangle};
 use super::{LightLiSample, LightSampleContext};
 use crate::math::{Vec2, Vec3};
 use crate::shape::Shape;
 use crate::spectrum::{SampledSpectrum, SampledWavelengths, Spectrum};
 
 /// Meshes of at most this many triangles are sampled among the triangles that face the
-/// reference point (see [`AreaLight::sample_li`]); larger ones by area over the whole mesh,
-/// as Mitsuba does for both.
+/// reference point (see [`AreaLight::sample_li`]); larger ones through a tree over their
+/// triangles by the estimated irradiance of each ([`EmitterTree`]). Mitsuba samples both by
+/// area over the whole mesh.
 pub const FACING_MAX_TRIANGLES: usize = 32;
 
 /// A triangle of a small emitting mesh: a point of its plane, its normal and its area.
@@ -31,6 +33,8 @@ pub struct AreaLight {
     pub radiance: Spectrum,
     /// The triangles of a mesh of at most [`FACING_MAX_TRIANGLES`].
     facing: Option<Arc<[FacingTriangle]>>,
+    /// The tree over the triangles of a larger mesh.
+    tree: Option<Arc<EmitterTree>>,
 }
 
 impl AreaLight {
@@ -62,10 +66,27 @@ impl AreaLight {
             ),
             _ => None,
         };
+        let tree = match &*shape {
+            Shape::Mesh(m) if m.triangle_count() > FACING_MAX_TRIANGLES => {
+                let tris: Vec<EmitterTriangle> = (0..m.triangle_count() as u32)
+                    .map(|i| {
+                        let [p0, p1, p2] = m.corners(i);
+                        EmitterTriangle {
+                            bounds: m.triangle_bounds(i),
+                            n: m.face_normal(i),
+                            area: 0.5 * (p1 - p0).cross(p2 - p0).length(),
+                        }
+                    })
+                    .collect();
+                Some(Arc::new(EmitterTree::new(&tris)))
+            }
+            _ => None,
+        };
         Self {
             shape,
             radiance,
             facing,
+            tree,
         }
     }
 
@@ -146,6 +167,20 @@ impl AreaLight {
                 }
                 crate::shape::ShapeSample { pdf, ..s }
             }
+            // A larger mesh: a triangle from the tree, then a uniform point on it.
+            (None, Shape::Mesh(mesh)) if self.tree.is_some() => {
+                let tree = self.tree.as_ref()?;
+                let (i, pmf) = tree.sample(ctx.p, ctx.n, uc)?;
+                let s = mesh.sample_triangle(i, u);
+                let d = s.p - ctx.p;
+                let dist2 = d.length_squared();
+                let cos_light = s.n.dot(d).abs() / dist2.sqrt();
+                let pdf = pmf * s.pdf * dist2 / cos_light;
+                if !(pdf > 0.0 && pdf.is_finite()) {
+                    return None;
+                }
+                crate::shape::ShapeSample { pdf, ..s }
+            }
             _ => self.shape.sample_solid_angle(ctx.p, u, uc)?,
         };
         if ss.pdf.is_nan() || ss.pdf <= 0.0 {
@@ -166,7 +201,27 @@ impl AreaLight {
         })
     }
 
-    pub(super) fn pdf_li(&self, ctx: &LightSampleContext, p_hit: Vec3, n_hit: Vec3) -> f32 {
+    /// Solid-angle density of [`Self::sample_li`] at the point `p_hit` (normal `n_hit`) of
+    /// primitive `prim` (a mesh's triangle; 0 for other shapes).
+    pub(super) fn pdf_li(
+        &self,
+        ctx: &LightSampleContext,
+        p_hit: Vec3,
+        n_hit: Vec3,
+        prim: u32,
+    ) -> f32 {
+        if let (Some(tree), Shape::Mesh(mesh)) = (&self.tree, &*self.shape) {
+            if prim as usize >= mesh.triangle_count() {
+                return 0.0;
+            }
+            let [p0, p1, p2] = mesh.corners(prim);
+            let area = 0.5 * (p1 - p0).cross(p2 - p0).length();
+            let d = p_hit - ctx.p;
+            let dist2 = d.length_squared();
+            let cos_light = n_hit.dot(d).abs() / dist2.sqrt();
+            let pdf = tree.pmf(ctx.p, ctx.n, prim) * dist2 / (cos_light * area);
+            return if pdf.is_finite() { pdf } else { 0.0 };
+        }
         if let Some(tris) = &self.facing {
             let mut areas = [0.0; FACING_MAX_TRIANGLES];
             let total = Self::facing_areas(tris, ctx.p, &mut areas);
@@ -199,6 +254,8 @@ mod tests {
     const SPHERE_C: Vec3 = Vec3::new(3.0, 0.0, 0.0);
     /// Midpoint grid per χ² cell: the sphere's silhouette cuts through cells.
     const SILHOUETTE_SUB: usize = 64;
+    /// The same for the tree test, whose pdf costs a query of every triangle.
+    const TREE_SUB: usize = 40;
     /// Significance level.
     const ALPHA: f64 = 0.01;
     /// Fixed seed.
@@ -240,7 +297,7 @@ mod tests {
                 let s = l.sample_li(&ctx, u, 0.5, &wl())?;
                 n_ok.set(n_ok.get() + 1);
                 // The pdf reported must equal pdf_li at the sampled point.
-                let pdf = l.pdf_li(&ctx, s.p_light, (s.p_light - SPHERE_C).normalize());
+                let pdf = l.pdf_li(&ctx, s.p_light, (s.p_light - SPHERE_C).normalize(), 0);
                 assert!(
                     (pdf - s.pdf).abs() <= 1e-3 * s.pdf,
                     "pdf {} vs pdf_li {pdf}",
@@ -258,7 +315,7 @@ mod tests {
                     return 0.0;
                 }
                 let p = w * (b - disc.sqrt());
-                l.pdf_li(&ctx, p, (p - c).normalize())
+                l.pdf_li(&ctx, p, (p - c).normalize(), 0)
             },
         );
         assert!(n_ok.get() > N_SAMPLES / 2, "only {} samples", n_ok.get());
@@ -313,10 +370,12 @@ mod tests {
                 let matches = (0..mesh.triangle_count() as u32)
                     .map(|i| {
                         let [p0, p1, p2] = mesh.corners(i);
-                        (p0, (p1 - p0).cross(p2 - p0).normalize())
+                        (i, p0, (p1 - p0).cross(p2 - p0).normalize())
                     })
-                    .filter(|(p0, n)| n.dot(s.p_light - *p0).abs() < 1e-5)
-                    .any(|(_, n)| (l.pdf_li(&ctx, s.p_light, n) - s.pdf).abs() <= 1e-3 * s.pdf);
+                    .filter(|(_, p0, n)| n.dot(s.p_light - *p0).abs() < 1e-5)
+                    .any(|(i, _, n)| {
+                        (l.pdf_li(&ctx, s.p_light, n, i) - s.pdf).abs() <= 1e-3 * s.pdf
+                    });
                 assert!(
                     matches,
                     "pdf {} is pdf_li with no face through the point",
@@ -324,11 +383,118 @@ mod tests {
                 );
                 Some(s.wi)
             },
-            |w| first_hit(w).map_or(0.0, |h| l.pdf_li(&ctx, h.p, h.ng)),
+            |w| first_hit(w).map_or(0.0, |h| l.pdf_li(&ctx, h.p, h.ng, h.prim)),
         );
         // Every sample lands on a face that emits towards the origin.
         assert_eq!(n_ok.get(), N_SAMPLES, "samples without a facing triangle");
         r.assert_pass(ALPHA, "area light (small mesh, facing triangles)");
+    }
+
+    /// A mesh larger than [`FACING_MAX_TRIANGLES`]: a UV sphere of 12 × 6 quads (radius 1
+    /// at [`SPHERE_C`]; 120 triangles), wound so that its normals point out.
+    fn test_uv_sphere() -> crate::shape::TriangleMesh {
+        const N_PHI: u32 = 12;
+        const N_THETA: u32 = 6;
+        let mut positions = Vec::new();
+        for i in 0..=N_THETA {
+            let theta = std::f32::consts::PI * i as f32 / N_THETA as f32;
+            // Exact poles: the triangles that meet there are degenerate and dropped, not
+            // slivers with arbitrary normals.
+            let sin_theta = if i == 0 || i == N_THETA {
+                0.0
+            } else {
+                theta.sin()
+            };
+            for j in 0..N_PHI {
+                let phi = std::f32::consts::TAU * j as f32 / N_PHI as f32;
+                positions.push(
+                    SPHERE_C + Vec3::new(sin_theta * phi.cos(), sin_theta * phi.sin(), theta.cos()),
+                );
+            }
+        }
+        let at = |i: u32, j: u32| i * N_PHI + j % N_PHI;
+        let mut indices = Vec::new();
+        for i in 0..N_THETA {
+            for j in 0..N_PHI {
+                let (a, b, c, d) = (at(i, j), at(i, j + 1), at(i + 1, j + 1), at(i + 1, j));
+                indices.push([a, d, c]);
+                indices.push([a, c, b]);
+            }
+        }
+        crate::shape::TriangleMesh::new(
+            positions,
+            None,
+            None,
+            indices,
+            crate::math::Transform::IDENTITY,
+            false,
+            true,
+        )
+        .unwrap()
+    }
+
+    /// χ² of the tree sampling of a larger mesh against `pdf_li` (at the first hit of each
+    /// direction, with that triangle's index), with the sample's pdf == `pdf_li` there; the
+    /// sphere is convex, so every sample that faces the point is the first hit along its
+    /// direction.
+    #[test]
+    fn chi2_large_mesh_samples_its_tree() {
+        let mesh = test_uv_sphere();
+        assert!(mesh.triangle_count() > FACING_MAX_TRIANGLES);
+        let l = AreaLight::new(Arc::new(Shape::Mesh(mesh.clone())), Spectrum::Constant(1.0));
+        assert!(l.tree.is_some());
+        let first_hit = |w: Vec3| {
+            let ray = crate::math::Ray::new(Vec3::ZERO, w);
+            (0..mesh.triangle_count() as u32)
+                .filter_map(|i| mesh.intersect_triangle(i, &ray, f32::INFINITY))
+                .min_by(|a, b| a.t.total_cmp(&b.t))
+        };
+        // In a medium (no normal) and on a surface whose normal is tilted from the sphere.
+        for n in [Vec3::ZERO, Vec3::new(0.6, 0.8, 0.0)] {
+            let ctx = LightSampleContext { p: Vec3::ZERO, n };
+            let uc_rng = std::cell::RefCell::new(crate::sampling::Pcg32::new(SEED, 10));
+            let n_ok = std::cell::Cell::new(0usize);
+            // Samples whose first hit is a neighbouring triangle (on a shared edge).
+            let n_edge = std::cell::Cell::new(0usize);
+            let t =
+                Chi2Test::new(SphericalDomain, RES, N_SAMPLES, SEED).with_subdivisions(TREE_SUB);
+            let r = t.run(
+                |u| {
+                    let uc = uc_rng.borrow_mut().uniform();
+                    let s = l.sample_li(&ctx, u, uc, &wl())?;
+                    n_ok.set(n_ok.get() + 1);
+                    let h = first_hit(s.wi).expect("a sampled direction hits the sphere");
+                    assert!((h.p - s.p_light).length() < 1e-4, "the sample is hidden");
+                    // The sample's triangle: the hit's, or on an edge a neighbour's.
+                    let matches = (0..mesh.triangle_count() as u32)
+                        .map(|i| {
+                            let [p0, p1, p2] = mesh.corners(i);
+                            (i, p0, (p1 - p0).cross(p2 - p0).normalize())
+                        })
+                        .filter(|(_, p0, n)| n.dot(s.p_light - *p0).abs() < 1e-5)
+                        .any(|(i, _, n)| {
+                            (l.pdf_li(&ctx, s.p_light, n, i) - s.pdf).abs() <= 1e-3 * s.pdf
+                        });
+                    assert!(
+                        matches,
+                        "pdf {} is pdf_li of no face through the point",
+                        s.pdf
+                    );
+                    if (l.pdf_li(&ctx, h.p, h.ng, h.prim) - s.pdf).abs() > 1e-3 * s.pdf {
+                        n_edge.set(n_edge.get() + 1);
+                    }
+                    Some(s.wi)
+                },
+                |w| first_hit(w).map_or(0.0, |h| l.pdf_li(&ctx, h.p, h.ng, h.prim)),
+            );
+            assert!(n_ok.get() > N_SAMPLES / 2, "only {} samples", n_ok.get());
+            assert!(
+                n_edge.get() < N_SAMPLES / 1000,
+                "{} samples hit a neighbour",
+                n_edge.get()
+            );
+            r.assert_pass(ALPHA, "area light (large mesh, tree)");
+        }
     }
 
     /// The density over directions integrates to 1 (midpoint rule over the sphere of
@@ -356,7 +522,7 @@ mod tests {
                     .filter_map(|k| mesh.intersect_triangle(k, &ray, f32::INFINITY))
                     .min_by(|a, b| a.t.total_cmp(&b.t))
                 {
-                    integral += f64::from(l.pdf_li(&ctx, h.p, h.ng));
+                    integral += f64::from(l.pdf_li(&ctx, h.p, h.ng, h.prim));
                     whole += f64::from(l.shape.pdf_solid_angle(ctx.p, h.p, h.ng));
                 }
             }

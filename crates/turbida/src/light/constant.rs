@@ -71,7 +71,7 @@ mod tests {
         let t = Chi2Test::new(SphericalDomain, (11, 21), 50_000, 3);
         let r = t.run(
             |u| l.sample_li(&ctx, u, 0.0, &wl()).map(|s| s.wi),
-            |w| l.pdf_li(&ctx, w, Vec3::ZERO, Vec3::ZERO),
+            |w| l.pdf_li(&ctx, w, Vec3::ZERO, Vec3::ZERO, 0),
         );
         r.assert_pass(0.01, "constant light");
     }

@@ -143,7 +143,7 @@ mod tests {
         assert!(
             l.is_delta()
                 && l.le(-Vec3::Y, &wl()).is_zero()
-                && l.pdf_li(&ctx, Vec3::Y, Vec3::ZERO, Vec3::ZERO) == 0.0
+                && l.pdf_li(&ctx, Vec3::Y, Vec3::ZERO, Vec3::ZERO, 0) == 0.0
         );
     }
 

@@ -463,7 +463,7 @@ mod tests {
                 .with_subdivisions(CHI2_SUBDIVISIONS);
             let r = t.run(
                 |u| env.sample_li(&ctx, u, 0.5, &wl()).map(|s| s.wi),
-                |wi| env.pdf_li(&ctx, wi, Vec3::ZERO, Vec3::ZERO),
+                |wi| env.pdf_li(&ctx, wi, Vec3::ZERO, Vec3::ZERO, 0),
             );
             assert!(
                 (r.pdf_integral - 1.0).abs() < 1e-2,
@@ -526,7 +526,7 @@ mod tests {
                 n: CONTEXT_NORMALS[i % CONTEXT_NORMALS.len()],
             };
             let s = env.sample_li(&ctx, rng.uniform2(), 0.5, &wl()).unwrap();
-            let pdf = env.pdf_li(&ctx, s.wi, Vec3::ZERO, Vec3::ZERO);
+            let pdf = env.pdf_li(&ctx, s.wi, Vec3::ZERO, Vec3::ZERO, 0);
             assert!(
                 (pdf - s.pdf).abs() <= 2e-3 * s.pdf,
                 "pdf {} vs pdf_li {pdf}",

@@ -9,6 +9,7 @@
 mod area;
 mod constant;
 mod directional;
+mod emitter_tree;
 mod envmap;
 mod point;
 mod sampler;
@@ -106,14 +107,21 @@ impl Light {
     }
 
     /// Solid-angle density of [`Self::sample_li`] for direction `wi`; for area lights
-    /// `p_hit`/`n_hit` are the point hit on the emitter and its normal (infinite lights
-    /// ignore them). 0 for delta lights.
+    /// `p_hit`/`n_hit`/`prim` are the point hit on the emitter, its normal and the index of
+    /// its primitive (infinite lights ignore them). 0 for delta lights.
     #[must_use]
-    pub fn pdf_li(&self, ctx: &LightSampleContext, wi: Vec3, p_hit: Vec3, n_hit: Vec3) -> f32 {
+    pub fn pdf_li(
+        &self,
+        ctx: &LightSampleContext,
+        wi: Vec3,
+        p_hit: Vec3,
+        n_hit: Vec3,
+        prim: u32,
+    ) -> f32 {
         match self {
             Self::Point(_) | Self::Spot(_) => 0.0,
             Self::Directional(l) => l.pdf_li(wi),
-            Self::Area(l) => l.pdf_li(ctx, p_hit, n_hit),
+            Self::Area(l) => l.pdf_li(ctx, p_hit, n_hit, prim),
             Self::Constant(_) => crate::sampling::uniform_sphere_pdf(),
             Self::EnvMap(l) => l.pdf_li(ctx.n, wi),
         }

@@ -360,7 +360,7 @@ impl TriangleMesh {
     }
 
     /// Winding normal of triangle `i`, after `flip_normals`.
-    fn face_normal(&self, i: u32) -> Vec3 {
+    pub(crate) fn face_normal(&self, i: u32) -> Vec3 {
         let [p0, p1, p2] = self.corners(i);
         let n = (p1 - p0).cross(p2 - p0).normalize();
         if self.flip_normals { -n } else { n }
