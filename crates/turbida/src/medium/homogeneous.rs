@@ -25,9 +25,27 @@ enum Coefficients {
     ExtinctionAlbedo { sigma_t: Spectrum, albedo: Spectrum },
 }
 
+/// The key (the medium's [`HomogeneousMedium::id`], the wavelengths' bits) and value of the
+/// last [`HomogeneousMedium::coefficients`] on this thread.
+type CoefficientMemo = Option<((u64, [u32; 4]), SampledSpectrum, SampledSpectrum)>;
+
+thread_local! {
+    static LAST: std::cell::Cell<CoefficientMemo> = const { std::cell::Cell::new(None) };
+}
+
+/// Ids of media for the memo: unique per process, so a medium of a later scene (which may
+/// live at a freed medium's address) never reads an earlier one's coefficients.
+static NEXT_ID: std::sync::atomic::AtomicU64 = std::sync::atomic::AtomicU64::new(0);
+
+fn next_id() -> u64 {
+    NEXT_ID.fetch_add(1, std::sync::atomic::Ordering::Relaxed)
+}
+
 /// A medium with constant coefficients and unbounded extent (shapes bound it).
-#[derive(Clone, Debug, PartialEq)]
+#[derive(Clone, Debug)]
 pub struct HomogeneousMedium {
+    /// Set with the coefficients, which never change afterwards (clones share them).
+    id: u64,
     coefficients: Coefficients,
     scale: f32,
     le: Option<Spectrum>,
@@ -36,6 +54,17 @@ pub struct HomogeneousMedium {
     /// (σa, σs) when both are the same at every wavelength (the common grey fog): read at
     /// every collision, they are then not sampled from their spectra (the same bits).
     grey: Option<(f32, f32)>,
+}
+
+/// Equal where the optical properties are (the memo's id aside).
+impl PartialEq for HomogeneousMedium {
+    fn eq(&self, other: &Self) -> bool {
+        self.coefficients == other.coefficients
+            && self.scale == other.scale
+            && self.le == other.le
+            && self.sigma_n == other.sigma_n
+            && self.grey == other.grey
+    }
 }
 
 impl HomogeneousMedium {
@@ -50,6 +79,7 @@ impl HomogeneousMedium {
         validate_non_negative("homogeneous medium scale", scale)?;
         let coefficients = Coefficients::AbsorptionScattering { sigma_a, sigma_s };
         Ok(Self {
+            id: next_id(),
             coefficients,
             scale,
             le: None,
@@ -76,6 +106,7 @@ impl HomogeneousMedium {
         }
         let coefficients = Coefficients::ExtinctionAlbedo { sigma_t, albedo };
         Ok(Self {
+            id: next_id(),
             coefficients,
             scale,
             le: None,
@@ -124,6 +155,24 @@ impl HomogeneousMedium {
         if let Some((a, s)) = self.grey {
             return (SampledSpectrum::splat(a), SampledSpectrum::splat(s));
         }
+        // A path asks for the same medium's coefficients at the same wavelengths at every
+        // collision, majorant and shadow ray: the last answer is kept per thread, keyed by
+        // the medium and the wavelengths' bits. Render instructions (32², 16 spp):
+        // homo_emitter_inside_medium −4.1 %, homo_dielectric_envmap −4.7 %; the same bits.
+        let key = (self.id, wl.lambda.map(f32::to_bits));
+        LAST.with(|last| {
+            if let Some((k, a, s)) = last.get()
+                && k == key
+            {
+                return (a, s);
+            }
+            let (a, s) = self.sampled_coefficients(wl);
+            last.set(Some((key, a, s)));
+            (a, s)
+        })
+    }
+    /// (σa, σs) at the path's wavelengths, computed.
+    fn sampled_coefficients(&self, wl: &SampledWavelengths) -> (SampledSpectrum, SampledSpectrum) {
         match &self.coefficients {
             Coefficients::AbsorptionScattering { sigma_a, sigma_s } => (
                 self.scale * sigma_a.sample(wl),
@@ -182,6 +231,44 @@ mod tests {
     use super::*;
     use crate::sampling::Pcg32;
     use crate::spectrum::RgbKind;
+
+    /// The per-thread memo of the coefficients answers each medium with its own values:
+    /// media queried in turn at the same wavelengths, a medium built where a dropped one
+    /// lived, and new wavelengths.
+    #[test]
+    fn the_coefficient_memo_never_answers_for_another_medium() {
+        let medium = |r: f32| {
+            HomogeneousMedium::from_sigma_t_albedo(
+                Spectrum::Constant(2.0),
+                Spectrum::from_rgb([r, 0.5, 0.2], RgbKind::Albedo),
+                1.0,
+            )
+            .unwrap()
+        };
+        let wl = SampledWavelengths::fixed([450.0, 520.0, 610.0, 700.0]);
+        let wl2 = SampledWavelengths::fixed([455.0, 520.0, 610.0, 700.0]);
+        let (a, b) = (medium(0.9), medium(0.1));
+        for _ in 0..3 {
+            for m in [&a, &b] {
+                for w in [&wl, &wl2] {
+                    assert_eq!(m.coefficients(w), m.sampled_coefficients(w));
+                }
+            }
+        }
+        assert_ne!(a.coefficients(&wl), b.coefficients(&wl));
+        // Boxes freed and allocated in turn tend to reuse one address.
+        for k in 0..8 {
+            let m = Box::new(medium(0.1 + 0.1 * k as f32));
+            assert_eq!(
+                m.coefficients(&wl),
+                m.sampled_coefficients(&wl),
+                "medium {k}"
+            );
+        }
+        // Clones share the id and the coefficients.
+        let c = a.clone();
+        assert_eq!(c.coefficients(&wl), a.sampled_coefficients(&wl));
+    }
 
     /// The precomputed grey coefficients are the bits the spectra give at every wavelength,
     /// and coloured media are not taken for grey.
