@@ -336,6 +336,23 @@ mod tests {
         crate::shape::TriangleMesh::cube(t, false).unwrap()
     }
 
+    /// Whether the sample's pdf is `pdf_li` at its point for some triangle whose plane passes
+    /// through it (the triangle it was drawn on; on a shared edge either).
+    fn pdf_of_a_face_through(
+        l: &AreaLight,
+        ctx: &LightSampleContext,
+        mesh: &crate::shape::TriangleMesh,
+        s: &LightLiSample,
+    ) -> bool {
+        (0..mesh.triangle_count() as u32)
+            .map(|i| {
+                let [p0, p1, p2] = mesh.corners(i);
+                (i, p0, (p1 - p0).cross(p2 - p0).normalize())
+            })
+            .filter(|(_, p0, n)| n.dot(s.p_light - *p0).abs() < 1e-5)
+            .any(|(i, _, n)| (l.pdf_li(ctx, s.p_light, n, i) - s.pdf).abs() <= 1e-3 * s.pdf)
+    }
+
     /// χ² of the facing-triangle sampling of a small mesh against `pdf_li`, with
     /// sample pdf == `pdf_li` at the sample and every sample on a facing triangle.
     #[test]
@@ -364,20 +381,10 @@ mod tests {
                 n_ok.set(n_ok.get() + 1);
                 let h = first_hit(s.wi).expect("a sampled direction hits the cube");
                 assert!(h.ng.dot(-s.wi) > 0.0, "a sample on a triangle facing away");
-                // The pdf reported equals pdf_li there, with the normal of the triangle the
-                // point lies on (on an edge, either face's: u on the unit square's border
-                // puts the point on a triangle's edge).
-                let matches = (0..mesh.triangle_count() as u32)
-                    .map(|i| {
-                        let [p0, p1, p2] = mesh.corners(i);
-                        (i, p0, (p1 - p0).cross(p2 - p0).normalize())
-                    })
-                    .filter(|(_, p0, n)| n.dot(s.p_light - *p0).abs() < 1e-5)
-                    .any(|(i, _, n)| {
-                        (l.pdf_li(&ctx, s.p_light, n, i) - s.pdf).abs() <= 1e-3 * s.pdf
-                    });
+                // The pdf reported equals pdf_li there (on an edge, either face's: u on the
+                // unit square's border puts the point on a triangle's edge).
                 assert!(
-                    matches,
+                    pdf_of_a_face_through(&l, &ctx, &mesh, &s),
                     "pdf {} is pdf_li with no face through the point",
                     s.pdf
                 );
@@ -466,17 +473,8 @@ mod tests {
                     let h = first_hit(s.wi).expect("a sampled direction hits the sphere");
                     assert!((h.p - s.p_light).length() < 1e-4, "the sample is hidden");
                     // The sample's triangle: the hit's, or on an edge a neighbour's.
-                    let matches = (0..mesh.triangle_count() as u32)
-                        .map(|i| {
-                            let [p0, p1, p2] = mesh.corners(i);
-                            (i, p0, (p1 - p0).cross(p2 - p0).normalize())
-                        })
-                        .filter(|(_, p0, n)| n.dot(s.p_light - *p0).abs() < 1e-5)
-                        .any(|(i, _, n)| {
-                            (l.pdf_li(&ctx, s.p_light, n, i) - s.pdf).abs() <= 1e-3 * s.pdf
-                        });
                     assert!(
-                        matches,
+                        pdf_of_a_face_through(&l, &ctx, &mesh, &s),
                         "pdf {} is pdf_li of no face through the point",
                         s.pdf
                     );

@@ -442,7 +442,7 @@ impl EmitterTree {
 mod tests {
     use super::*;
     use crate::sampling::Pcg32;
-    use crate::sampling::chi2::chi2_upper_tail;
+    use crate::sampling::chi2::{chi2_upper_tail, pooled_chi2};
 
     /// Points at which the tree is tested.
     const N_POINTS: usize = 64;
@@ -567,27 +567,16 @@ mod tests {
                 .map(|i| f64::from(tree.pmf(p, n, i)))
                 .collect();
             let none = (1.0 - pmfs.iter().sum::<f64>()).max(0.0);
-            // Pool cells with expected count < 5 (Cochran's rule).
-            let (mut chi2, mut dof, mut pool_o, mut pool_e) = (0.0, 0usize, 0.0, 0.0);
-            for (i, &c) in counts.iter().enumerate() {
-                let e = pmfs.get(i).copied().unwrap_or(none) * N_SAMPLES as f64;
-                if e < 5.0 {
-                    pool_o += c as f64;
-                    pool_e += e;
-                } else {
-                    chi2 += (c as f64 - e).powi(2) / e;
-                    dof += 1;
-                }
-            }
-            if pool_e > 0.0 {
-                chi2 += (pool_o - pool_e).powi(2) / pool_e;
-                dof += 1;
-            }
-            let p_value = chi2_upper_tail(chi2, dof - 1);
+            let observed: Vec<f64> = counts.iter().map(|&c| c as f64).collect();
+            let expected: Vec<f64> = (0..counts.len())
+                .map(|i| pmfs.get(i).copied().unwrap_or(none) * N_SAMPLES as f64)
+                .collect();
+            // Cells of expected count < 5 pooled; dof is the cells' count − 1.
+            let (chi2, dof) = pooled_chi2(&observed, &expected);
+            let p_value = chi2_upper_tail(chi2, dof);
             assert!(
                 p_value > ALPHA,
-                "χ² {chi2} for {} dof at {p}: p = {p_value}",
-                dof - 1
+                "χ² {chi2} for {dof} dof at {p}: p = {p_value}"
             );
         }
     }
