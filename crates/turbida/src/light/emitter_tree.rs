@@ -269,10 +269,6 @@ pub struct EmitterTree {
     trails: Vec<u64>,
 }
 
-/// Levels of the binary build: past this, splits stop (median splits halve the count, so
-/// the limit is never reached), and the collapsed tree's trails fit in 64 bits.
-const MAX_BUILD_DEPTH: usize = 60;
-
 impl EmitterTree {
     /// The tree over `tris` (at least one), split at the median of the longest axis of the
     /// triangles' centres, then collapsed to [`WIDTH`] children per node.
@@ -280,7 +276,7 @@ impl EmitterTree {
     pub fn new(tris: &[EmitterTriangle]) -> Self {
         let mut order: Vec<u32> = (0..tris.len() as u32).collect();
         let mut build = Vec::with_capacity(2 * tris.len());
-        Self::build(tris, &mut order, 0, &mut build);
+        Self::build(tris, &mut order, &mut build);
         let mut tree = Self {
             nodes: Vec::new(),
             trails: vec![0; tris.len()],
@@ -292,14 +288,11 @@ impl EmitterTree {
 
     /// Builds the subtree over `order` into `out` (children before parents) and returns its
     /// index.
-    fn build(
-        tris: &[EmitterTriangle],
-        order: &mut [u32],
-        depth: usize,
-        out: &mut Vec<BuildNode>,
-    ) -> u32 {
-        if order.len() == 1 || depth >= MAX_BUILD_DEPTH {
-            // One triangle per leaf (a pile past the depth limit keeps its first).
+    /// Median splits halve the count, so a mesh of at most 2³² triangles (u32 indices) is
+    /// at most 32 levels deep, and the collapsed tree, each of whose levels takes at least one
+    /// binary level, fits its trails of two bits per level in 64 bits.
+    fn build(tris: &[EmitterTriangle], order: &mut [u32], out: &mut Vec<BuildNode>) -> u32 {
+        if order.len() == 1 {
             let t = tris[order[0] as usize];
             out.push(BuildNode {
                 bounds: t.bounds,
@@ -323,8 +316,8 @@ impl EmitterTree {
             ca.total_cmp(&cb)
         });
         let (lo, hi) = order.split_at_mut(mid);
-        let a = Self::build(tris, lo, depth + 1, out);
-        let b = Self::build(tris, hi, depth + 1, out);
+        let a = Self::build(tris, lo, out);
+        let b = Self::build(tris, hi, out);
         let (na, nb) = (out[a as usize], out[b as usize]);
         out.push(BuildNode {
             bounds: na.bounds.union(nb.bounds),
@@ -355,6 +348,7 @@ impl EmitterTree {
             group[k] = a as usize;
             group.push(b as usize);
         }
+        debug_assert!(level < 32, "trail bits exhausted");
         let index = self.nodes.len();
         self.nodes.push(WideNode::new(&[]));
         let mut children = Vec::with_capacity(WIDTH);
