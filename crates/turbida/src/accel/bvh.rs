@@ -20,6 +20,18 @@
 //!
 //! Large sliver triangles enter the build as several references with tight boxes
 //! ([`presplit`]); a leaf holds each triangle once.
+//!
+//! Per query (32², 16 spp): homo_dielectric_envmap 9.2 nodes, 2.5 leaves and 4.2 packs,
+//! about 1,700 instructions; homo_null_envmap 13.6 / 3.5 / 5.6; homo_obj_inside_medium
+//! 15.0 / 4.1 / 6.2; homo_emitter_inside_medium 16.2 / 4.3 / 6.5. Measured and not kept:
+//! the binned SAH over all three axes instead of the centroids' longest (instructions −1.8 %
+//! on homo_dielectric_envmap, +1.3 % on homo_null_envmap, +2.2 % on
+//! homo_emitter_inside_medium); and empty-space skipping by a 64³ grid over the media's
+//! shapes (voxels overlapped by a primitive's box, and for the others the chessboard distance
+//! to them, followed from empty cube to empty cube): of homo_null_envmap's finite queries it
+//! answered 9 %, since a third start on a boundary (after a crossing), a fifth run into the
+//! shell's voxels and the shadow rays to the environment leave the grid: at most 3 % of the
+//! render to gain before its own cost (a first form, one cube per query, cost +1.8 %).
 
 use super::presplit;
 use super::segment::SegmentHits;

@@ -108,6 +108,21 @@
 //! | homo_dielectric_envmap (a medium in two water spheres under `museum.exr`) | −32 % | +17 % |
 //! | the other peer scenes (no smooth dielectric) | 0 | 0 |
 //!
+//! **What is left behind glass, and what did not help.** On homo_dielectric_envmap the
+//! whole variance is the map's contrast: under a constant sky of the map's mean it is 1.2e-4
+//! per pixel against 4.2e-3 (64², 64 spp). By `max_depth` 3 / 4 / 6 / 8 / 16 it is 0.82 /
+//! 2.04 / 2.75 / 3.52 / 4.19 e-3, while depths 9–16 add 3 % of the image. A directional guide
+//! of the light refracted in, tabulated per cell of a grid over the medium before the render
+//! and mixed with the phase function (one-sample MIS, path guiding without learning), gave
+//! at best −18 % MSE (4,096 cells × 512 bins × 16 points); with a pre-pass of 2.5 % of
+//! the benchmark's render time −8 %, of 30 % −15 %. A guide of the full incident radiance,
+//! estimated by 16 paths per bin (64 cells × 512 bins), gave −8 %: the radiance in a
+//! refracting sphere changes faster with position than such a grid resolves, and guided
+//! sampling weighs the directions it under-samples by up to 1/(1 − fraction) at every vertex
+//! of a long path. Capping the roulette's survival at Mitsuba's 0.95 instead of
+//! [`RR_MAX_SURVIVAL`]: −1.7 % instructions, +3.5 % MSE. Bright escapes whose refracted ray
+//! meets the other glass (21 % of them) keep their coins.
+//!
 //! An emitter embedded in a dense medium (homo_emitter_inside_medium: a torus lamp inside
 //! σt = 5) is seen through it, and scattered light finds it by phase sampling: there the
 //! coin was half the variance of the image. Measured on Mitsuba's peer scenes (64², 64 spp,
