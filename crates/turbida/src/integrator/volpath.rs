@@ -961,11 +961,8 @@ fn escape_through_dielectric(
         return None;
     }
     let escape = Ray::new(offset_ray_origin(hit.p, hit.ng, wi), wi);
-    if scene
-        .aggregate
-        .intersect_t(&escape, f32::INFINITY)
-        .is_some()
-    {
+    // Any hit blocks it: an occlusion query stops at the first.
+    if scene.aggregate.occluded(&escape, f32::INFINITY) {
         return None;
     }
     Some(Escape { weight, le })
