@@ -11,6 +11,9 @@ cargo fmt --all --check
 echo "== cargo test"
 cargo test --workspace --locked
 
+echo "== rustdoc (broken intra-doc links are errors)"
+RUSTDOCFLAGS="-D warnings" cargo doc --locked --no-deps -p turbida
+
 echo "== build the CLI (release)"
 cargo build --release --locked -p turbida-cli
 

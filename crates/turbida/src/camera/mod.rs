@@ -2,7 +2,7 @@
 //! `fisheye` (equidistant) and `equirectangular` (360° × 180°, the envmap's lat-long layout).
 //!
 //! Camera space is Mitsuba's: the camera looks along local +z, +y is up and +x is *left* in
-//! the image; `p_film` ∈ [0,1]² with (0,0) the top-left corner of the image.
+//! the image; `p_film` ∈ \[0,1\]² with (0,0) the top-left corner of the image.
 
 mod equirectangular;
 mod fisheye;
@@ -121,7 +121,7 @@ pub enum Camera {
 }
 
 impl Camera {
-    /// The ray through film position `p_film` ∈ [0,1]² ((0,0) = top-left); `u_lens` is
+    /// The ray through film position `p_film` ∈ \[0,1\]² ((0,0) = top-left); `u_lens` is
     /// reserved for thin-lens cameras. `None` where the film position sees nothing.
     #[must_use]
     pub fn generate_ray(&self, p_film: Vec2, u_lens: Vec2) -> Option<CameraRay> {

@@ -282,7 +282,7 @@ impl LightSampler {
         }
     }
 
-    /// The rule in force (a `Spatial` request over more than [`MAX_SPATIAL_LIGHTS`] lights
+    /// The rule in force (a `Spatial` request over more than `MAX_SPATIAL_LIGHTS` lights
     /// reads `Power`).
     #[must_use]
     pub fn kind(&self) -> LightSamplerKind {

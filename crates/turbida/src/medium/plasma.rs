@@ -86,7 +86,7 @@ impl Plasma {
             lattice: VoxelGrid::new("plasma lattice", [n; 3], v)?,
         })
     }
-    /// Density at medium-space `p` (the lattice covers [0,1]³, clamped outside).
+    /// Density at medium-space `p` (the lattice covers \[0,1\]³, clamped outside).
     #[must_use]
     pub fn density(&self, p: Vec3) -> f32 {
         self.lattice.lookup(p, Filter::Trilinear)

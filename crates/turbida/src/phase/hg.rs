@@ -27,7 +27,7 @@ impl HenyeyGreenstein {
     pub fn p(&self, c: ScatteringCosine) -> f32 {
         hg_p(self.g, c)
     }
-    /// Exact inversion of the CDF, see [`hg_sample_cos_theta`].
+    /// Exact inversion of the CDF, see `hg_sample_cos_theta`.
     #[must_use]
     pub fn sample_cos_theta(&self, u: f32) -> f64 {
         hg_sample_cos_theta(f64::from(self.g), f64::from(u))

@@ -1,4 +1,4 @@
-//! Tabulated distributions: piecewise-constant densities on [0,1] and [0,1]², sampled by
+//! Tabulated distributions: piecewise-constant densities on \[0,1\] and \[0,1\]², sampled by
 //! inverting their CDFs (pbrt-v4 `PiecewiseConstant1D` / `PiecewiseConstant2D`, §A.4).
 
 use crate::math::Vec2;

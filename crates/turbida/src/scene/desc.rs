@@ -465,7 +465,7 @@ pub enum DensityDesc {
         #[serde(default = "default_up")]
         up: Vec3Desc,
     },
-    /// Diamond–square plasma fractal on a (2ⁿ+1)³ lattice over [0,1]³.
+    /// Diamond–square plasma fractal on a (2ⁿ+1)³ lattice over \[0,1\]³.
     Plasma {
         /// n, 1..=7.
         #[serde(default = "d_levels")]

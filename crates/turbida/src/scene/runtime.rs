@@ -113,7 +113,7 @@ pub struct Scene {
     /// Per shape: its material stops shadow rays ([`Material::transmits_shadow_rays`]).
     pub shadow_stops: Vec<bool>,
     /// World bounds of the emitting shapes (area lights), or of their union where there are
-    /// more than [`MAX_EMITTER_BOUNDS`]; empty without area lights.
+    /// more than `MAX_EMITTER_BOUNDS`; empty without area lights.
     pub emitter_bounds: Vec<Bounds3>,
     /// Per medium: a flight in it may leave through a smooth dielectric into vacuum and
     /// escape to an infinite light (see `visibility.rs`, [`Scene::escapes_through_dielectric`]).

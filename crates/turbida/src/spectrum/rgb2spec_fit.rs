@@ -172,7 +172,7 @@ impl FitContext {
     /// Gauss–Newton fit of normalised-λ coefficients to linear sRGB `rgb`, from `c`.
     ///
     /// Unlike the paper's code, a step is only taken if it lowers the residual (halving it
-    /// up to [`MAX_HALVINGS`] times): near black the undamped iteration overshoots into the
+    /// up to `MAX_HALVINGS` times): near black the undamped iteration overshoots into the
     /// mirrored solution (sigmoid → 1 instead of 0), and warm starts then propagate it.
     #[must_use]
     pub fn fit(&self, rgb: [f64; 3], mut c: [f64; 3]) -> [f64; 3] {

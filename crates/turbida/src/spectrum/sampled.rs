@@ -7,7 +7,7 @@ use std::ops::{
 /// Number of wavelengths carried by every camera path (hero wavelength + 3 rotations).
 pub const N_SPECTRUM_SAMPLES: usize = 4;
 
-/// Values of a spectral distribution at the path's wavelengths (see [`SampledWavelengths`]).
+/// Values of a spectral distribution at the path's wavelengths (see [`SampledWavelengths`](super::SampledWavelengths)).
 #[derive(Clone, Copy, Debug, PartialEq, Default)]
 pub struct SampledSpectrum(pub [f32; N_SPECTRUM_SAMPLES]);
 

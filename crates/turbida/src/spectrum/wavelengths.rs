@@ -89,7 +89,7 @@ fn wavelength_density() -> &'static PiecewiseConstant1D {
 /// Width of the sampled range, 360–830 nm.
 const SPAN: f32 = LAMBDA_MAX - LAMBDA_MIN;
 
-/// Density (1/nm) of the camera paths' wavelengths at `lambda` (see [`wavelength_density`]);
+/// Density (1/nm) of the camera paths' wavelengths at `lambda` (see `wavelength_density`);
 /// 0 outside 360–830 nm.
 #[must_use]
 pub fn visible_wavelengths_pdf(lambda: f32) -> f32 {
