@@ -264,6 +264,16 @@ impl Material {
         matches!(self, Self::Null)
     }
 
+    /// The relative IOR η_int/η_ext of a smooth `dielectric` (also two-sided).
+    #[must_use]
+    pub fn smooth_dielectric_eta(&self) -> Option<f32> {
+        match self {
+            Self::Dielectric(p) => Some(p.int_ior / p.ext_ior),
+            Self::TwoSided(m) => m.smooth_dielectric_eta(),
+            _ => None,
+        }
+    }
+
     /// Whether this is a smooth `dielectric` (also two-sided): a delta reflection beside a
     /// delta refraction, so the refracted direction is known before the lobe is chosen.
     #[must_use]

@@ -1,5 +1,6 @@
 //! Integrators and the render loop.
 
+pub(crate) mod escape_guide;
 mod path;
 mod render;
 mod volpath;
@@ -36,6 +37,10 @@ pub struct IntegratorSettings {
     /// dielectric, is scored with the probability of reaching it (see `volpath`'s *Expected
     /// emission*).
     pub expected_emission: bool,
+    /// `volpath`: at a vertex in a homogeneous medium inside a glass sphere, or a mesh that
+    /// fits one, with vacuum outside, sample the infinite lights through the refraction, by
+    /// MIS with the phase function (see `volpath`'s *Escape sampling*).
+    pub escape_sampling: bool,
 }
 
 impl Default for IntegratorSettings {
@@ -49,6 +54,7 @@ impl Default for IntegratorSettings {
             split_specular: true,
             absorption_as_weight: true,
             expected_emission: true,
+            escape_sampling: true,
         }
     }
 }

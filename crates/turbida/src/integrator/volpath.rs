@@ -133,6 +133,41 @@
 //! | homo_emitter_inside_medium | −28.6 % | +5.4 % |
 //! | homo_area_light (lamp outside the medium) | 0 | +1 % |
 //! | homo_obj_inside_medium, surf_area_light | 0 | 0 |
+//!
+//! # Escape sampling
+//! A medium inside a smooth dielectric with vacuum outside sees the infinite lights only
+//! through the refraction, so next-event estimation from it scores nothing, and only phase
+//! sampling finds the bright windows of a map: behind glass they were half the variance
+//! that was left (above). Where the shape is a sphere, or a mesh whose vertices lie within
+//! 2 % of one (`escape_guide.rs`), each scattering vertex samples the escape instead: a
+//! direction of an infinite light drawn from its own distribution; the direction from the
+//! vertex that the sphere refracts into it (a Newton solve in the plane of the centre, the
+//! vertex and the light's direction); and the real ray along it, through the mesh with its
+//! shading normals, whose light is the expected escape of that ray,
+//! f·T·(1 − F)·L. Its density is the light's times the Jacobian of the refraction,
+//! |dω_out/dω_in| on the sphere; the sphere only shapes the density, so any sphere gives an
+//! unbiased estimate, and one close to the shape a good one. It is next-event estimation
+//! through one smooth refraction (Walter et al. 2009, "Single Scattering in Refractive Media
+//! with Triangle Mesh Boundaries"; Hanika et al. 2015, "Manifold Next Event Estimation"),
+//! without their solve on the mesh itself.
+//!
+//! It is combined with the phase-sampled escape by the balance heuristic, with weights that
+//! depend on the directions only (not on the wavelengths, whose spectral MIS is kept inside
+//! each strategy): the phase sample's weight p_phase / (p_phase + p_escape) multiplies the
+//! escape its flight scores by expectation and, where the coins are kept, the escape after
+//! the refraction its flight reaches. The light sample's four dimensions are the ones next-
+//! event estimation would have used. (`escape_sampling`, on by default; `false` skips them.)
+//!
+//! | scene (same measures) | MSE | instructions |
+//! |---|---|---|
+//! | homo_dielectric_envmap (the water sphere fits a sphere, its base does not) | −31 % | +13.6 % |
+//! | the other peer scenes (no sphere behind glass) | 0 (the same bits) | 0 |
+//!
+//! The balance heuristic beat the power heuristic (MSE +0.3 %). On homo_dielectric_envmap
+//! the escape after a medium vertex was 46 % of the variance, 42 % through the sphere and
+//! 4 % through the base; the paths that never scatter 39 % (16 % of the total is their pixel
+//! footprint), and escapes after an internal reflection 17 % (64², 64 spp, every escape
+//! scored by expectation, 6 seeds).
 
 use std::ops::ControlFlow;
 
@@ -288,6 +323,12 @@ fn trace(
     let n_lights = scene.lights.len();
     // See `escape_scored` below.
     let mut skip_escape = false;
+    // Escape sampling (module documentation): the MIS weight of the phase-sampled direction
+    // for the escape its flight would score, set at a medium vertex that sampled the escape
+    // through a sphere proxy; and the same weight for the coin-scored escape after the
+    // refraction its flight reaches.
+    let mut w_next_flight = 1.0f32;
+    let mut w_next_env = 1.0f32;
 
     for segment in 0u32.. {
         // A branch that reached its first vertex in a medium (or crossed a null boundary)
@@ -308,6 +349,8 @@ fn trace(
         let mut known_hit: Option<(ClosestHit, crate::shape::SurfaceHit)> = None;
         // This segment follows the refraction whose escape the last flight scored.
         let escape_was_scored = std::mem::take(&mut skip_escape);
+        let w_flight = std::mem::replace(&mut w_next_flight, 1.0);
+        let w_env = std::mem::replace(&mut w_next_env, 1.0);
         // ---- Transport through the current medium up to the next surface --------------------
         if let Some(mi) = medium {
             let inst = &scene.media[mi as usize];
@@ -389,6 +432,7 @@ fn trace(
                     &hit,
                     medium,
                     wl,
+                    scene.escape_min_radiance,
                 ) {
                     escape_scored = true;
                     let (p_pass, ratio) = free_flight(&ray, closest.t(), majorants);
@@ -397,8 +441,9 @@ fn trace(
                         if let Some((sigma_a, _)) = absorb {
                             beta_p *= (-(sigma_a * (hit.p - ray.o).length())).exp();
                         }
-                        // After a delta lobe the escape takes no MIS weight.
-                        l += beta_p * esc.le / (r_u * ratio).average();
+                        // After a delta lobe the escape takes no MIS weight; after a medium
+                        // vertex that sampled its escape, the phase sample's.
+                        l += beta_p * esc.le * w_flight / (r_u * ratio).average();
                     }
                 }
                 // The vertex reuses the hit if the flight gets there.
@@ -461,8 +506,28 @@ fn trace(
                         // Next-event estimation from the medium vertex; where no light can
                         // be seen from this medium it would score zero, and only its sample
                         // dimensions are consumed.
+                        // Behind glass, the escape through it is sampled instead where the
+                        // medium lies in a sphere proxy (module documentation).
+                        let guide = if settings.escape_sampling
+                            && n_lights > 0
+                            && scene.nee_blocked(Some(mi))
+                            && !inst.medium.has_null_collisions()
+                            && depth + 2 <= max_depth
+                            && scene.escapes_through_dielectric(Some(mi))
+                        {
+                            scene.escape_proxy(mi, p)
+                        } else {
+                            None
+                        };
                         if n_lights > 0 && scene.nee_blocked(Some(mi)) {
-                            skip_light_sample(sampler);
+                            match guide {
+                                Some(proxy) => {
+                                    l += escape_sample(
+                                        scene, inst, proxy, mi, p, wo, wl, sampler, beta, r_u,
+                                    );
+                                }
+                                None => skip_light_sample(sampler),
+                            }
                         } else if n_lights > 0 {
                             let phase = &inst.phase;
                             l += sample_ld(
@@ -488,6 +553,10 @@ fn trace(
                         if ps.pdf <= 0.0 {
                             terminated = true;
                             return ControlFlow::Break(());
+                        }
+                        if let Some(proxy) = guide {
+                            let p_escape = proxy.pdf(p, ps.wi, |w| escape_pdf_out(scene, &ctx, w));
+                            w_next_flight = ps.pdf / (ps.pdf + p_escape);
                         }
                         beta *= ps.p / ps.pdf;
                         r_l = r_u / ps.pdf;
@@ -567,7 +636,7 @@ fn trace(
                         continue;
                     }
                     if depth == 0 || specular_bounce {
-                        l += beta * le / r_u.average();
+                        l += beta * le * w_env / r_u.average();
                     } else {
                         let p_l = scene.light_sampler.pmf(prev_ctx.p, li as usize)
                             * light.pdf_li(&prev_ctx, ray.d, ray.o, ray.d, 0);
@@ -645,8 +714,17 @@ fn trace(
             && !scene.infinite_lights.is_empty()
             && info.light.is_none()
             && material.is_smooth_dielectric()
-            && let Some(esc) =
-                escape_through_dielectric(scene, info, &bsdf, &frame, wo, &hit, None, wl)
+            && let Some(esc) = escape_through_dielectric(
+                scene,
+                info,
+                &bsdf,
+                &frame,
+                wo,
+                &hit,
+                None,
+                wl,
+                scene.escape_min_radiance,
+            )
         {
             l += beta * esc.weight * esc.le / r_u.average();
             escape_scored = true;
@@ -717,6 +795,11 @@ fn trace(
         if bs.flags.contains(BsdfFlags::TRANSMISSION) {
             eta_scale *= bs.eta * bs.eta;
             medium = medium_after(info, medium, wi_world, hit.ng);
+        }
+        // A refraction into vacuum that the flight from a medium vertex reached: the escape
+        // it may lead to takes that vertex's weight.
+        if bs.flags == BsdfFlags::SPECULAR_TRANSMISSION && medium.is_none() {
+            w_next_env = w_flight;
         }
         ray = Ray::new(offset_ray_origin(hit.p, hit.ng, wi_world), wi_world);
 
@@ -927,6 +1010,7 @@ fn escape_through_dielectric(
     hit: &crate::shape::SurfaceHit,
     medium: Option<u32>,
     wl: &SampledWavelengths,
+    min_radiance: f32,
 ) -> Option<Escape> {
     if wo.z == 0.0 {
         return None;
@@ -957,7 +1041,7 @@ fn escape_through_dielectric(
     // the coins, and its ray needs no query here. Both sides of the comparison are outside
     // radiance: the transmitted share 1 − F, without the η² by which radiance is denser
     // inside, which a scattered continuation carries too.
-    if refraction.pdf * le.average() <= scene.escape_min_radiance {
+    if refraction.pdf * le.average() <= min_radiance {
         return None;
     }
     let escape = Ray::new(offset_ray_origin(hit.p, hit.ng, wi), wi);
@@ -966,6 +1050,91 @@ fn escape_through_dielectric(
         return None;
     }
     Some(Escape { weight, le })
+}
+
+/// Density per steradian of the exit directions that [`escape_sample`] draws from `ctx`: one
+/// of the infinite lights chosen uniformly, then its own sampling.
+fn escape_pdf_out(scene: &Scene, ctx: &LightSampleContext, w: Vec3) -> f32 {
+    let n = scene.infinite_lights.len();
+    if n == 0 {
+        return 0.0;
+    }
+    scene
+        .infinite_lights
+        .iter()
+        .map(|&li| scene.lights[li as usize].pdf_li(ctx, w, Vec3::ZERO, Vec3::ZERO, 0))
+        .sum::<f32>()
+        / n as f32
+}
+
+/// Escape sampling at medium vertex `p` (module documentation): an infinite light's
+/// direction drawn from its own distribution, the direction from `p` that the sphere proxy
+/// refracts into it, and the light that the real ray along it brings through the glass,
+/// weighed by MIS against the phase function (balance heuristic). It takes the dimensions
+/// of the light sample it replaces ([`skip_light_sample`]).
+#[allow(clippy::too_many_arguments)]
+fn escape_sample(
+    scene: &Scene,
+    inst: &crate::scene::MediumInstance,
+    proxy: &super::escape_guide::SphereProxy,
+    medium: u32,
+    p: Vec3,
+    wo: Vec3,
+    wl: &SampledWavelengths,
+    sampler: &mut Sampler,
+    beta: SampledSpectrum,
+    r_u: SampledSpectrum,
+) -> SampledSpectrum {
+    let u_pick = sampler.get_1d();
+    let u = sampler.get_2d();
+    // The light sample's last dimension (an area light's triangle choice), unused here.
+    sampler.get_1d();
+    let lights = &scene.infinite_lights;
+    if lights.is_empty() {
+        return SampledSpectrum::ZERO;
+    }
+    let ctx = LightSampleContext { p, n: Vec3::ZERO };
+    let k = ((u_pick * lights.len() as f32) as usize).min(lights.len() - 1);
+    let Some((w_out, _)) = scene.lights[lights[k] as usize].sample_direction(&ctx, u) else {
+        return SampledSpectrum::ZERO;
+    };
+    let Some(smp) = proxy.sample(p, w_out, |w| escape_pdf_out(scene, &ctx, w)) else {
+        return SampledSpectrum::ZERO;
+    };
+    // The real ray: its first surface must be the glass it escapes through, as for the
+    // phase-sampled flight's escape.
+    let ray = Ray::new(p, smp.wi);
+    let Some(closest) = scene.aggregate.intersect_t(&ray, f32::INFINITY) else {
+        return SampledSpectrum::ZERO;
+    };
+    let info = &scene.shape_info[closest.shape as usize];
+    let material = &scene.materials[info.material as usize];
+    if info.light.is_some() || !material.is_smooth_dielectric() {
+        return SampledSpectrum::ZERO;
+    }
+    let hit = scene.aggregate.surface_hit(&ray, &closest);
+    let frame = Frame::from_zx(hit.ns, hit.dpdu);
+    let bsdf = material.bsdf(hit.uv, wl);
+    let Some(esc) = escape_through_dielectric(
+        scene,
+        info,
+        &bsdf,
+        &frame,
+        frame.to_local(-ray.d),
+        &hit,
+        Some(medium),
+        wl,
+        0.0,
+    ) else {
+        return SampledSpectrum::ZERO;
+    };
+    // A homogeneous medium (no null collisions): the transmittance in closed form.
+    let mp = inst.medium.sample_point(p, wl);
+    let sigma_t = (mp.sigma_a + mp.sigma_s).clamp_zero();
+    let tr = (-(sigma_t * (hit.p - p).length())).exp();
+    let f = inst.phase.eval(wo, smp.wi, wl);
+    let p_phase = inst.phase.pdf(wo, smp.wi, wl);
+    beta * f * tr * esc.weight * esc.le / ((smp.pdf + p_phase) * r_u.average())
 }
 
 /// How far ahead of a tentative collision the scene is queried: one query covers the next

@@ -248,16 +248,13 @@ impl EnvMap {
         }
     }
 
-    pub(super) fn sample_li(
-        &self,
-        ctx: &LightSampleContext,
-        u: Vec2,
-        wl: &SampledWavelengths,
-    ) -> Option<LightLiSample> {
+    /// A direction drawn as [`Self::sample_li`] draws it, its lat-long coordinates and its
+    /// density, without the radiance.
+    fn sample_uv(&self, n: Vec3, u: Vec2) -> Option<(Vec3, Vec2, f32)> {
         if self.distribution.integral() <= 0.0 {
             return None;
         }
-        let (p, pdf_map) = self.distribution_for(ctx.n).sample_continuous(u);
+        let (p, pdf_map) = self.distribution_for(n).sample_continuous(u);
         // Undo the half-texel shift of the sampling grid.
         let uu = p.x + 0.5 / self.width as f32;
         let uv = Vec2::new(if uu >= 1.0 { uu - 1.0 } else { uu }, p.y);
@@ -268,6 +265,21 @@ impl EnvMap {
         // dω = 2π² sin θ du dv (θ = πv, φ = 2πu).
         let pdf = pdf_map / (2.0 * PI * PI * sin_theta);
         let wi = self.to_world.vector(equirect_direction(uv)).normalize();
+        Some((wi, uv, pdf))
+    }
+
+    /// A direction drawn as [`Self::sample_li`] draws it and its density.
+    pub(super) fn sample_direction(&self, n: Vec3, u: Vec2) -> Option<(Vec3, f32)> {
+        self.sample_uv(n, u).map(|(wi, _, pdf)| (wi, pdf))
+    }
+
+    pub(super) fn sample_li(
+        &self,
+        ctx: &LightSampleContext,
+        u: Vec2,
+        wl: &SampledWavelengths,
+    ) -> Option<LightLiSample> {
+        let (wi, uv, pdf) = self.sample_uv(ctx.n, u)?;
         Some(LightLiSample {
             l: self.eval_uv(uv, wl),
             wi,

@@ -106,6 +106,20 @@ impl Light {
         }
     }
 
+    /// For an infinite light, a direction drawn as [`Self::sample_li`] draws it from `ctx`
+    /// and its density, without the radiance; `None` for the other lights.
+    #[must_use]
+    pub fn sample_direction(&self, ctx: &LightSampleContext, u: Vec2) -> Option<(Vec3, f32)> {
+        match self {
+            Self::Constant(_) => Some((
+                crate::sampling::sample_uniform_sphere(u),
+                crate::sampling::uniform_sphere_pdf(),
+            )),
+            Self::EnvMap(l) => l.sample_direction(ctx.n, u),
+            _ => None,
+        }
+    }
+
     /// Solid-angle density of [`Self::sample_li`] for direction `wi`; for area lights
     /// `p_hit`/`n_hit`/`prim` are the point hit on the emitter, its normal and the index of
     /// its primitive (infinite lights ignore them). 0 for delta lights.

@@ -307,6 +307,8 @@ impl Builder<'_> {
             &self.materials,
             &lights,
         );
+        let escape_proxies =
+            super::visibility::escape_proxies(&shapes, &shape_info, &self.materials, &escape_media);
         let escape_min_radiance = super::runtime::ESCAPE_CONTRAST
             * lights
                 .iter()
@@ -348,6 +350,7 @@ impl Builder<'_> {
             emitter_bounds,
             escape_media,
             escape_min_radiance,
+            escape_proxies,
         })
     }
 
@@ -384,6 +387,7 @@ impl Builder<'_> {
             split_specular: d.split_specular,
             absorption_as_weight: d.absorption_as_weight,
             expected_emission: d.expected_emission,
+            escape_sampling: d.escape_sampling,
         })
     }
 

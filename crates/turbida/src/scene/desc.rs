@@ -656,6 +656,10 @@ pub struct PathDesc {
     /// unscattered with the probability of reaching it.
     #[serde(default = "d_true")]
     pub expected_emission: bool,
+    /// `volpath`: from a medium vertex inside a glass sphere (or a mesh close to one) with
+    /// vacuum outside, sample the environment through the refraction.
+    #[serde(default = "d_true")]
+    pub escape_sampling: bool,
 }
 
 /// `moment`.

@@ -122,6 +122,9 @@ pub struct Scene {
     /// share 1 − F) that volpath scores as expected emission through glass: below it the
     /// coins are kept. See [`ESCAPE_CONTRAST`].
     pub escape_min_radiance: f32,
+    /// Per shape that bounds an escape medium and fits a sphere: the medium and the sphere,
+    /// for volpath's escape sampling (`integrator/escape_guide.rs`).
+    pub(crate) escape_proxies: Vec<(u32, crate::integrator::escape_guide::SphereProxy)>,
 }
 
 /// Expected emission through glass (volpath's *Expected emission*) replaces the coin of a
@@ -148,6 +151,26 @@ impl Scene {
     #[inline]
     pub fn nee_blocked(&self, medium: Option<u32>) -> bool {
         medium.is_some_and(|m| self.nee_blocked[m as usize])
+    }
+
+    /// How many shapes have a sphere proxy for volpath's escape sampling.
+    #[must_use]
+    pub fn escape_proxy_count(&self) -> usize {
+        self.escape_proxies.len()
+    }
+
+    /// The sphere proxy of the first shape bounding `medium` whose proxy holds `p`.
+    #[must_use]
+    #[inline]
+    pub(crate) fn escape_proxy(
+        &self,
+        medium: u32,
+        p: crate::math::Vec3,
+    ) -> Option<&crate::integrator::escape_guide::SphereProxy> {
+        self.escape_proxies
+            .iter()
+            .find(|(m, s)| *m == medium && s.contains(p))
+            .map(|(_, s)| s)
     }
 
     /// Whether a flight in `medium` may refract out through a smooth dielectric into vacuum

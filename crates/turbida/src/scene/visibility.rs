@@ -8,6 +8,7 @@
 //! a full BVH query, a surface hit and the boundary's BSDF.
 
 use super::ShapeInfo;
+use crate::integrator::escape_guide::SphereProxy;
 use crate::light::Light;
 use crate::material::Material;
 use crate::math::Bounds3;
@@ -83,6 +84,35 @@ pub fn escape_media(
                             (Some(i), None) | (None, Some(i)) if i == m
                         )
                 })
+        })
+        .collect()
+}
+
+/// The sphere proxies of volpath's escape sampling (`integrator/escape_guide.rs`): for every
+/// smooth-dielectric shape with medium `m` inside and vacuum outside, where `m` is an escape
+/// medium ([`escape_media`]), the shape itself if it is a sphere, or the sphere its mesh fits
+/// ([`SphereProxy::fit`]); shapes that fit no sphere get none.
+pub fn escape_proxies(
+    shapes: &[Arc<Shape>],
+    shape_info: &[ShapeInfo],
+    materials: &[Material],
+    escape_media: &[bool],
+) -> Vec<(u32, SphereProxy)> {
+    shapes
+        .iter()
+        .zip(shape_info)
+        .filter_map(|(shape, info)| {
+            let m = info.interior.filter(|&m| escape_media[m as usize])?;
+            if info.exterior.is_some() {
+                return None;
+            }
+            let eta = materials[info.material as usize].smooth_dielectric_eta()?;
+            let proxy = match shape.as_ref() {
+                Shape::Sphere(s) => SphereProxy::new(s.center(), s.radius(), eta),
+                Shape::Mesh(mesh) => SphereProxy::fit(mesh.positions(), eta),
+                _ => None,
+            }?;
+            Some((m, proxy))
         })
         .collect()
 }

@@ -300,6 +300,12 @@ impl TriangleMesh {
         self.indices.len()
     }
 
+    /// Render-space vertex positions.
+    #[must_use]
+    pub fn positions(&self) -> &[Vec3] {
+        &self.positions
+    }
+
     /// Render-space bounds.
     #[must_use]
     pub fn bounds(&self) -> Bounds3 {

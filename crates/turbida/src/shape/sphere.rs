@@ -61,6 +61,18 @@ impl Sphere {
         })
     }
 
+    /// Render-space centre.
+    #[must_use]
+    pub fn center(&self) -> Vec3 {
+        self.center
+    }
+
+    /// Render-space radius.
+    #[must_use]
+    pub fn radius(&self) -> f32 {
+        self.radius
+    }
+
     /// Render-space bounds.
     #[must_use]
     pub fn bounds(&self) -> Bounds3 {
