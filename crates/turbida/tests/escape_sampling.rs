@@ -26,8 +26,7 @@ const SPP: u32 = 16;
 /// difference.
 const K_SIGMA: f64 = 4.0;
 /// Largest accepted variance ratio (escape sampling / without) under the window map.
-/// Measured 0.097 (analytic sphere) and 0.097 (mesh) with seed bases 1 and 1001, 0.096 and
-/// 0.097 with 2001 and 3001. (Mutations: dropping the MIS weight of the phase-sampled escape
+/// Measured 0.099 (analytic sphere) and 0.100 (mesh) with seed bases 1 and 1001. (Mutations: dropping the MIS weight of the phase-sampled escape
 /// fails the image mean by 28 se here and by 116 se under the constant sky; dropping it only
 /// from the escapes scored by the coin, by 116 se under the constant sky (not here, where
 /// the coins are kept for the dim directions that escape sampling rarely draws); leaving the

@@ -156,14 +156,19 @@
 //! each strategy): the phase sample's weight p_phase / (p_phase + p_escape) multiplies the
 //! escape its flight scores by expectation and, where the coins are kept, the escape after
 //! the refraction its flight reaches. The light sample's four dimensions are the ones next-
-//! event estimation would have used. (`escape_sampling`, on by default; `false` skips them.)
+//! event estimation would have used. A phase sample whose weight is below 1 keeps the coins
+//! of its flight and lobe choice instead of the expected escape: the bright directions,
+//! where the expectation paid, are the ones escape sampling takes, and the expectation's
+//! query is saved (−1.8 % instructions, MSE +0.2 %). (`escape_sampling`, on by default;
+//! `false` skips them.)
 //!
 //! | scene (same measures) | MSE | instructions |
 //! |---|---|---|
-//! | homo_dielectric_envmap (the water sphere fits a sphere, its base does not) | −31 % | +13.6 % |
+//! | homo_dielectric_envmap (the water sphere fits a sphere, its base does not) | −32 % | +11.5 % |
 //! | the other peer scenes (no sphere behind glass) | 0 (the same bits) | 0 |
 //!
-//! The balance heuristic beat the power heuristic (MSE +0.3 %). On homo_dielectric_envmap
+//! MSE over 12 seeds: 4.39e-3 without, 3.00e-3 with. The balance heuristic beat the power
+//! heuristic (MSE +0.3 %). On homo_dielectric_envmap
 //! the escape after a medium vertex was 46 % of the variance, 42 % through the sphere and
 //! 4 % through the base; the paths that never scatter 39 % (16 % of the total is their pixel
 //! footprint), and escapes after an internal reflection 17 % (64², 64 spp, every escape
@@ -409,6 +414,10 @@ fn trace(
                     );
                 }
             } else if settings.expected_emission
+                // After a vertex that sampled its escape, the escape of a bright direction
+                // takes the phase sample's small MIS weight: its coin costs little noise,
+                // and the expectation a query (see *Escape sampling*).
+                && w_flight == 1.0
                 && !inst.medium.has_null_collisions()
                 && depth + 2 <= max_depth
                 && scene.escapes_through_dielectric(medium)
