@@ -805,9 +805,14 @@ fn trace(
             eta_scale *= bs.eta * bs.eta;
             medium = medium_after(info, medium, wi_world, hit.ng);
         }
-        // A refraction into vacuum that the flight from a medium vertex reached: the escape
-        // it may lead to takes that vertex's weight.
-        if bs.flags == BsdfFlags::SPECULAR_TRANSMISSION && medium.is_none() {
+        // A refraction into vacuum that the flight from a medium vertex reached, through
+        // glass that escape sampling passes (`escape_sample`): the escape it may lead to
+        // takes that vertex's weight.
+        if bs.flags == BsdfFlags::SPECULAR_TRANSMISSION
+            && medium.is_none()
+            && info.light.is_none()
+            && material.is_smooth_dielectric()
+        {
             w_next_env = w_flight;
         }
         ray = Ray::new(offset_ray_origin(hit.p, hit.ng, wi_world), wi_world);
