@@ -108,9 +108,10 @@
 //! | homo_dielectric_envmap (a medium in two water spheres under `museum.exr`) | −32 % | +17 % |
 //! | the other peer scenes (no smooth dielectric) | 0 | 0 |
 //!
-//! **What is left behind glass, and what did not help.** On homo_dielectric_envmap the
-//! whole variance is the map's contrast: under a constant sky of the map's mean it is 1.2e-4
-//! per pixel against 4.2e-3 (64², 64 spp). By `max_depth` 3 / 4 / 6 / 8 / 16 it is 0.82 /
+//! **What is left behind glass, and what did not help** (measured before *Escape sampling*,
+//! below, which now takes the escapes after a vertex in the sphere). On
+//! homo_dielectric_envmap the whole variance is the map's contrast: under a constant sky of
+//! the map's mean it is 1.2e-4 per pixel against 4.2e-3 (64², 64 spp). By `max_depth` 3 / 4 / 6 / 8 / 16 it is 0.82 /
 //! 2.04 / 2.75 / 3.52 / 4.19 e-3, while depths 9–16 add 3 % of the image. A directional guide
 //! of the light refracted in, tabulated per cell of a grid over the medium before the render
 //! and mixed with the phase function (one-sample MIS, path guiding without learning), gave
@@ -205,7 +206,10 @@ const SHADOW_RR_THRESHOLD: f32 = 0.05;
 
 /// Russian roulette on a shadow ray's transmittance `t_ray` (pbrt-v4): where its
 /// MIS-normalised value T/avg(r_l + r_u) is below [`SHADOW_RR_THRESHOLD`] everywhere, the ray
-/// survives with probability ¼ and weight 4, else it scores 0.
+/// survives with probability ¼ and weight 4, else it scores 0. Measured and not kept: the
+/// same roulette before the ray's query, on the transmittance to a sphere fitted to the
+/// medium's shape (render instructions −1.5 % on homo_emitter_inside_medium, −1.2 % on
+/// homo_null_envmap, +0.7 % on homo_obj_inside_medium, at 32², 16 spp).
 fn shadow_roulette(
     t_ray: SampledSpectrum,
     r_l: SampledSpectrum,
