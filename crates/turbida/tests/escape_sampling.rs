@@ -16,7 +16,6 @@ mod common;
 use common::{SeedStats, assert_same_image_less_noise, load, render_seeds};
 use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
-use turbida::io::image::Image;
 
 /// Renders (seeds) per variant.
 const K: usize = 16;
@@ -36,12 +35,6 @@ const MAX_RATIO_WINDOW: f64 = 0.2;
 /// better strategy for most directions and MIS can only keep the noise about where it was.
 /// Measured 0.964.
 const MAX_RATIO_SKY: f64 = 1.25;
-/// The environment map: `MAP_W` × `MAP_H` texels of `MAP_DIM`, and a patch of `MAP_BRIGHT`
-/// (a window) above and behind the sphere.
-const MAP_W: usize = 32;
-const MAP_H: usize = 16;
-const MAP_DIM: f32 = 0.2;
-const MAP_BRIGHT: f32 = 40.0;
 /// Rings and segments of the tessellated sphere.
 const RINGS: usize = 24;
 const SEGMENTS: usize = 48;
@@ -52,17 +45,9 @@ fn dir() -> PathBuf {
     dir
 }
 
-/// The window map, written once under the test's temporary directory.
+/// The window map ([`common::window_map`]).
 fn window_map() -> PathBuf {
-    let path = dir().join("window.exr");
-    let mut img = Image::new(MAP_W, MAP_H);
-    for (k, p) in img.data.iter_mut().enumerate() {
-        let (x, y) = (k % MAP_W, k / MAP_W);
-        let window = (3..6).contains(&y) && (10..14).contains(&x);
-        *p = [if window { MAP_BRIGHT } else { MAP_DIM }; 3];
-    }
-    img.write(&path, 0.0).unwrap();
-    path
+    common::window_map("escape_sampling")
 }
 
 /// A unit UV sphere with smooth vertex normals, as an OBJ file.

@@ -20,7 +20,6 @@ mod common;
 
 use common::{SeedStats, assert_same_image_less_noise, load, render_seeds, render_with};
 use std::path::{Path, PathBuf};
-use turbida::io::image::Image;
 
 /// Renders (seeds) per variant.
 const K: usize = 16;
@@ -51,12 +50,6 @@ const MAX_RATIO_GLASS: f64 = 0.75;
 /// The same for clear glass (vacuum inside: only the lobe choice's coin is removed).
 /// Measured 0.60–0.76 over 3 seed bases (without the vacuum case 1.04).
 const MAX_RATIO_CLEAR_GLASS: f64 = 0.95;
-/// The environment map of the glass scene: `MAP_W` × `MAP_H` texels of `MAP_DIM`, and a
-/// patch of `MAP_BRIGHT` (a window) above and behind the sphere.
-const MAP_W: usize = 32;
-const MAP_H: usize = 16;
-const MAP_DIM: f32 = 0.2;
-const MAP_BRIGHT: f32 = 40.0;
 
 /// A lamp (a rectangle of radiance 1 facing the camera) at depth `depth` inside a cube of
 /// absorbing medium (σt, albedo 0) seen head-on; the view shows only the lamp.
@@ -104,19 +97,9 @@ fn scattering(expected: bool, lamp: bool) -> String {
     )
 }
 
-/// The map of [`glass`], written once under the test's temporary directory.
+/// The map of [`glass`] ([`common::window_map`]).
 fn window_map() -> PathBuf {
-    let dir = Path::new(env!("CARGO_TARGET_TMPDIR")).join("expected_emission");
-    std::fs::create_dir_all(&dir).unwrap();
-    let path = dir.join("window.exr");
-    let mut img = Image::new(MAP_W, MAP_H);
-    for (k, p) in img.data.iter_mut().enumerate() {
-        let (x, y) = (k % MAP_W, k / MAP_W);
-        let window = (3..6).contains(&y) && (10..14).contains(&x);
-        *p = [if window { MAP_BRIGHT } else { MAP_DIM }; 3];
-    }
-    img.write(&path, 0.0).unwrap();
-    path
+    common::window_map("expected_emission")
 }
 
 /// A sphere of chromatic, scattering medium (if `milk`, else vacuum) behind a smooth

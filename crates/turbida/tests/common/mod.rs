@@ -700,3 +700,35 @@ pub fn assert_same_image_less_noise(
         "{what}: the variance is {ratio:.3} of the plain estimator's (expected < {max_ratio})"
     );
 }
+
+/// The environment map of the glass-sphere tests (expected escape, escape sampling):
+/// `WINDOW_MAP_W` × `WINDOW_MAP_H` texels of `WINDOW_MAP_DIM`, and a patch of
+/// `WINDOW_MAP_BRIGHT` (a window) above and behind a sphere at the origin seen from +z.
+pub const WINDOW_MAP_W: usize = 32;
+/// See [`WINDOW_MAP_W`].
+pub const WINDOW_MAP_H: usize = 16;
+/// See [`WINDOW_MAP_W`].
+pub const WINDOW_MAP_DIM: f32 = 0.2;
+/// See [`WINDOW_MAP_W`].
+pub const WINDOW_MAP_BRIGHT: f32 = 40.0;
+
+/// The window map ([`WINDOW_MAP_W`]), written under the test target's temporary folder in
+/// `dir`; its path.
+#[must_use]
+pub fn window_map(dir: &str) -> PathBuf {
+    let dir = PathBuf::from(env!("CARGO_TARGET_TMPDIR")).join(dir);
+    std::fs::create_dir_all(&dir).unwrap();
+    let path = dir.join("window.exr");
+    let mut img = Image::new(WINDOW_MAP_W, WINDOW_MAP_H);
+    for (k, p) in img.data.iter_mut().enumerate() {
+        let (x, y) = (k % WINDOW_MAP_W, k / WINDOW_MAP_W);
+        let window = (3..6).contains(&y) && (10..14).contains(&x);
+        *p = [if window {
+            WINDOW_MAP_BRIGHT
+        } else {
+            WINDOW_MAP_DIM
+        }; 3];
+    }
+    img.write(&path, 0.0).unwrap();
+    path
+}
