@@ -454,9 +454,9 @@ fn trace(
                         if let Some((sigma_a, _)) = absorb {
                             beta_p *= (-(sigma_a * (hit.p - ray.o).length())).exp();
                         }
-                        // After a delta lobe the escape takes no MIS weight; after a medium
-                        // vertex that sampled its escape, the phase sample's.
-                        l += beta_p * esc.le * w_flight / (r_u * ratio).average();
+                        // After a delta lobe the escape takes no MIS weight (and a phase
+                        // sample that has one keeps the coins, above).
+                        l += beta_p * esc.le / (r_u * ratio).average();
                     }
                 }
                 // The vertex reuses the hit if the flight gets there.
