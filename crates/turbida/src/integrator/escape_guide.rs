@@ -22,13 +22,15 @@
 //! w_in, and 0 elsewhere: entry is injective, since exit is a function. Behind the caustic of
 //! the sphere's back (a point near the far side, exits near grazing) two entry directions
 //! leave along the same w_out; the solver finds one of them (Newton from the straight line,
-//! which in tests always reached the root on which the map keeps its orientation), and
+//! which in a study of 5,000 points always reached the root on which the map keeps its
+//! orientation), and
 //! [`SphereProxy::pdf`] checks the round trip, so that the other one gets density 0, as it
 //! should. The Jacobian is taken by central differences of the exit map in f64.
 use crate::math::Vec3;
 use glam::DVec3;
 
-/// Newton iterations of [`SphereProxy::entry`] (tests converge in 3.3 on average, 9 at most).
+/// Newton iterations of [`SphereProxy::entry`] at most (in a study of 5,000 points, η 1.333,
+/// it converged in 3.3 on average and 9 at most).
 const NEWTON_ITERATIONS: usize = 32;
 /// Step of the central differences of [`SphereProxy::jacobian`] (radians): the exit map's f64
 /// rounding (1e-16) over it is 1e-10, its truncation h² 1e-12.
@@ -366,7 +368,7 @@ mod tests {
     /// Every point sees some sky through the sphere, and the sampler draws the direction by
     /// the density it claims: χ² against [`SphereProxy::pdf`] and its integral equal to the
     /// share of exit directions it solves, for a uniform and for a peaked exit density, at
-    /// points near the centre, midway, and near the far side's caustic.
+    /// the centre and two points off it, one towards the far side.
     #[test]
     fn sample_matches_pdf_chi2() {
         let s = proxy();
