@@ -432,21 +432,9 @@ fn trace(
             {
                 // The same through a smooth dielectric: the flight would refract out, with
                 // the expected weight of the lobe choice, and escape to the infinite lights.
-                let hit = scene.aggregate.surface_hit(&ray, &closest);
-                let info = &scene.shape_info[closest.shape as usize];
-                let frame = Frame::from_zx(hit.ns, hit.dpdu);
-                let bsdf = scene.materials[info.material as usize].bsdf(hit.uv, wl);
-                if let Some(esc) = escape_through_dielectric(
-                    scene,
-                    info,
-                    &bsdf,
-                    &frame,
-                    frame.to_local(-ray.d),
-                    &hit,
-                    medium,
-                    wl,
-                    scene.escape_min_radiance,
-                ) {
+                let (hit, escape) =
+                    flight_escape(scene, &ray, &closest, medium, wl, scene.escape_min_radiance);
+                if let Some(esc) = escape {
                     escape_scored = true;
                     let (p_pass, ratio) = free_flight(&ray, closest.t(), majorants);
                     if p_pass > 0.0 {
@@ -1070,6 +1058,37 @@ fn escape_through_dielectric(
     Some(Escape { weight, le })
 }
 
+/// The escape of a flight along `ray` in `medium` beyond `closest`, its first surface (a
+/// smooth dielectric that emits nothing): the surface hit, and
+/// [`escape_through_dielectric`] there. The expected escape of a phase-sampled flight and
+/// [`escape_sample`] take it from here, so that both strategies of the escape's MIS score
+/// the same paths.
+fn flight_escape(
+    scene: &Scene,
+    ray: &Ray,
+    closest: &ClosestHit,
+    medium: Option<u32>,
+    wl: &SampledWavelengths,
+    min_radiance: f32,
+) -> (crate::shape::SurfaceHit, Option<Escape>) {
+    let hit = scene.aggregate.surface_hit(ray, closest);
+    let info = &scene.shape_info[closest.shape as usize];
+    let frame = Frame::from_zx(hit.ns, hit.dpdu);
+    let bsdf = scene.materials[info.material as usize].bsdf(hit.uv, wl);
+    let escape = escape_through_dielectric(
+        scene,
+        info,
+        &bsdf,
+        &frame,
+        frame.to_local(-ray.d),
+        &hit,
+        medium,
+        wl,
+        min_radiance,
+    );
+    (hit, escape)
+}
+
 /// Density per steradian of the exit directions that [`escape_sample`] draws from `ctx`: one
 /// of the infinite lights chosen uniformly, then its own sampling.
 fn escape_pdf_out(scene: &Scene, ctx: &LightSampleContext, w: Vec3) -> f32 {
@@ -1130,20 +1149,8 @@ fn escape_sample(
     if info.light.is_some() || !material.is_smooth_dielectric() {
         return SampledSpectrum::ZERO;
     }
-    let hit = scene.aggregate.surface_hit(&ray, &closest);
-    let frame = Frame::from_zx(hit.ns, hit.dpdu);
-    let bsdf = material.bsdf(hit.uv, wl);
-    let Some(esc) = escape_through_dielectric(
-        scene,
-        info,
-        &bsdf,
-        &frame,
-        frame.to_local(-ray.d),
-        &hit,
-        Some(medium),
-        wl,
-        0.0,
-    ) else {
+    let (hit, escape) = flight_escape(scene, &ray, &closest, Some(medium), wl, 0.0);
+    let Some(esc) = escape else {
         return SampledSpectrum::ZERO;
     };
     // A homogeneous medium (no null collisions): the transmittance in closed form.
