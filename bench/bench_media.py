@@ -11,7 +11,9 @@ Both renderers load the same XML unchanged at the same resolution and spp (``res
 defines); the max depth is the scene's own (``--max-depth`` overrides it for the
 ``scenes/media`` ones, which take a ``max_depth`` define; the peer scenes fix 6 or 16). Both use
 every core. Each renderer is timed warm: one warm-up render (Mitsuba's LLVM variants compile
-their kernels then), then the fastest of ``--repeats`` timed renders. The peer scenes wrap their
+their kernels then), then the fastest of ``--repeats`` timed renders, taken in interleaved rounds
+(turbida, each Mitsuba variant, turbida, ...) so that a slow spell of the host falls on every
+renderer alike (the host's noise moved single timings by up to 45 % between runs). The peer scenes wrap their
 integrator in ``moment``; for Mitsuba the inner integrator is rebuilt from its parameters and
 rendered directly, so the extra moment AOVs are not timed (turbida ignores ``moment``).
 turbida is timed through its Python module (``turbida.render``), or with ``--turbida-cli``
@@ -141,17 +143,21 @@ def mitsuba_scene(sc: Scene, variant: str, spp: int | None = None):
     return scene, integ
 
 
-def mitsuba_time(sc: Scene, variant: str, spp: int, repeats: int):
+def mitsuba_renderer(sc: Scene, variant: str, spp: int):
+    """Load the scene in `variant`, render it once to warm up (the LLVM variants compile their
+    kernels then), and return a function that renders it once more: (image, seconds)."""
     import mitsuba as mi
 
     scene, integ = mitsuba_scene(sc, variant)
     np.array(mi.render(scene, integrator=integ, spp=spp, seed=BENCH_SEED + 1000))  # warm-up (JIT)
-    best, img = math.inf, None
-    for _ in range(repeats):
+
+    def once():
+        mi.set_variant(variant)
         t0 = time.perf_counter()
         img = np.array(mi.render(scene, integrator=integ, spp=spp, seed=BENCH_SEED), dtype=np.float64)[..., :3]
-        best = min(best, time.perf_counter() - t0)
-    return img, best
+        return img, time.perf_counter() - t0
+
+    return once
 
 
 def reference(sc: Scene, args, variant: str) -> tuple[np.ndarray, int, str]:
@@ -213,24 +219,37 @@ def turbida_cli_render(sc: Scene, spp: int, seed: int, threads: int | None = Non
     return np.asarray(turbida.read_image(out), dtype=np.float64), float(m.group(1))
 
 
-def turbida_time(sc: Scene, spp: int, repeats: int, threads: int | None = None):
+def turbida_renderer(sc: Scene, spp: int, threads: int | None = None):
+    """Like `mitsuba_renderer`, for turbida (its module, or with --turbida-cli its binary)."""
     if TURBIDA_CLI:
         turbida_cli_render(sc, spp, BENCH_SEED + 1000, threads)  # warm-up (page cache)
-        best, img = math.inf, None
-        for _ in range(repeats):
-            img, dt = turbida_cli_render(sc, spp, BENCH_SEED, threads)
-            best = min(best, dt)
-        return img, best
+        return lambda: turbida_cli_render(sc, spp, BENCH_SEED, threads)
     import turbida
 
     scene = turbida.load_file(sc.path, **sc.defines)
     turbida.render(scene, spp=spp, seed=BENCH_SEED + 1000, threads=threads)  # warm-up, as for Mitsuba
-    best, img = math.inf, None
-    for _ in range(repeats):
+
+    def once():
         t0 = time.perf_counter()
         img = np.asarray(turbida.render(scene, spp=spp, seed=BENCH_SEED, threads=threads), dtype=np.float64)
-        best = min(best, time.perf_counter() - t0)
-    return img, best
+        return img, time.perf_counter() - t0
+
+    return once
+
+
+def timed_rounds(renderers: dict, repeats: int) -> dict:
+    """Time every renderer `repeats` times, interleaved (a, b, c, a, b, c, ...), so that a slow
+    spell of the host falls on all of them alike instead of on whichever ran then: per name,
+    (image, fastest time, every time). The seed is the same every time, so is the image."""
+    out = {name: [None, math.inf, []] for name in renderers}
+    for _ in range(repeats):
+        for name, once in renderers.items():
+            img, dt = once()
+            o = out[name]
+            o[0] = img
+            o[1] = min(o[1], dt)
+            o[2].append(dt)
+    return {name: tuple(o) for name, o in out.items()}
 
 
 def thread_scaling(sc: Scene, spp: int, repeats: int) -> dict:
@@ -347,12 +366,16 @@ def main() -> None:
     rows = []
     for sc in scenes:
         ref, ref_spp, ref_src = reference(sc, args, variants[0])
-        img_t, t_t = turbida_time(sc, args.spp, args.repeats)
-        row = {"scene": sc.name, "peer": sc.peer, "ref_spp": ref_spp, "ref_source": ref_src,
-               "t_turbida": t_t, "rmse_turbida": rmse(img_t, ref), "mitsuba": {}}
+        renderers = {"turbida": turbida_renderer(sc, args.spp)}
         for v in variants:
-            img_m, t_m = mitsuba_time(sc, v, args.spp, args.repeats)
-            row["mitsuba"][v] = {"seconds": t_m, "rmse": rmse(img_m, ref)}
+            renderers[v] = mitsuba_renderer(sc, v, args.spp)
+        timed = timed_rounds(renderers, args.repeats)
+        img_t, t_t, all_t = timed["turbida"]
+        row = {"scene": sc.name, "peer": sc.peer, "ref_spp": ref_spp, "ref_source": ref_src,
+               "t_turbida": t_t, "t_turbida_all": all_t, "rmse_turbida": rmse(img_t, ref), "mitsuba": {}}
+        for v in variants:
+            img_m, t_m, all_m = timed[v]
+            row["mitsuba"][v] = {"seconds": t_m, "seconds_all": all_m, "rmse": rmse(img_m, ref)}
         # the Mitsuba variant that is fastest here (same spp, so same noise up to luck)
         best = min(row["mitsuba"], key=lambda v: row["mitsuba"][v]["seconds"])
         m = row["mitsuba"][best]
@@ -371,7 +394,7 @@ def main() -> None:
           f"turbida {'CLI ' + turbida_bin() if TURBIDA_CLI else 'Python module'}; "
           f"references: Mitsuba {variants[0]}, {min(r['ref_spp'] for r in rows) if rows else args.ref_spp}+ spp "
           f"(adds <= {args.spp / min([r['ref_spp'] for r in rows] or [args.ref_spp]):.1%} to RMSE^2; eff_c removes it); "
-          f"t = fastest of {args.repeats} warm renders; t_mitsuba = faster of {', '.join(variants)}")
+          f"t = fastest of {args.repeats} warm renders, in interleaved rounds; t_mitsuba = faster of {', '.join(variants)}")
     hdr = (f"{'scene':44s} {'t_turbida':>9s} {'t_mitsuba':>9s} {'variant':>8s} {'RMSE_t':>9s} {'RMSE_m':>9s} "
            f"{'eff':>7s} {'eff_c':>7s}")
     print(hdr)
