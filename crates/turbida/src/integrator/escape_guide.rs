@@ -25,16 +25,35 @@
 //! which in a study of 5,000 points always reached the root on which the map keeps its
 //! orientation), and
 //! [`SphereProxy::pdf`] checks the round trip, so that the other one gets density 0, as it
-//! should. The Jacobian is taken by central differences of the exit map in f64.
+//! should.
+//!
+//! # The exit map in closed form
+//! The configuration is symmetric about the axis through the centre and q, a = q/|q|. With α
+//! the angle of w_in from a and ρ = |q|, the ray's distance from the centre is ρ·sin α, so
+//! the angle of incidence is θ_i = asin(ρ sin α) and the refracted one θ_o = asin(η ρ sin α);
+//! the normal at x lies at α − θ_i from the axis, and w_out, in the plane of a and w_in, at
+//!
+//! β(α) = α − θ_i + θ_o,
+//!
+//! with the same azimuth about the axis. So dω = sin α dα dφ maps to sin β dβ dφ, and
+//!
+//! |dω_out/dω_in| = |sin β · β′(α) / sin α|,  β′(α) = 1 − ρ cos α / cos θ_i + η ρ cos α / cos θ_o
+//!
+//! (β′(α)² on the axis). [`SphereProxy::exit_jacobian`] evaluates both with three square
+//! roots; the tests hold them to the ray–sphere intersection and Snell's law, and to central
+//! differences of that map, which cost five exits per Jacobian before (homo_dielectric_envmap:
+//! the exits and Jacobians were 9 % of the render's cycles).
 use crate::math::Vec3;
 use glam::DVec3;
 
 /// Newton iterations of [`SphereProxy::entry`] at most (in a study of 5,000 points, η 1.333,
 /// it converged in 3.3 on average and 9 at most).
 const NEWTON_ITERATIONS: usize = 32;
-/// Step of the central differences of [`SphereProxy::jacobian`] (radians): the exit map's f64
-/// rounding (1e-16) over it is 1e-10, its truncation h² 1e-12.
-const JACOBIAN_STEP: f64 = 1e-6;
+/// Step of the central differences of the tests' reference Jacobian (radians): the exit
+/// map's f64 rounding (1e-16) over it is 1e-9, its truncation h² 1e-14 times the map's third
+/// derivative, which grows without bound towards total reflection (at J = 112, 4e-7 of J).
+#[cfg(test)]
+const JACOBIAN_STEP: f64 = 1e-7;
 /// The largest angle (radians) between w_in and entry(exit(w_in)) that [`SphereProxy::pdf`]
 /// counts as the round trip's own direction: f32 directions hold 6e-8.
 const ROUND_TRIP_TOLERANCE: f64 = 1e-5;
@@ -109,8 +128,45 @@ impl SphereProxy {
         (p.as_dvec3() - self.center) / self.radius
     }
 
+    /// The exit direction of the ray from unit-frame point `q` (inside) along unit `w` and
+    /// |dω_out/dω_in| there, in closed form (module documentation), or `None` where it is
+    /// totally reflected.
+    fn exit_jacobian(&self, q: DVec3, w: DVec3) -> Option<(DVec3, f64)> {
+        let rho = q.length();
+        if rho < 1e-12 {
+            // From the centre every ray meets the sphere along its normal.
+            return Some((w, 1.0));
+        }
+        let eta = self.eta;
+        let a = q / rho;
+        let cos_a = w.dot(a).clamp(-1.0, 1.0);
+        let sin_a = a.cross(w).length();
+        let sin_i = rho * sin_a;
+        let sin_o = eta * sin_i;
+        if !(sin_o < 1.0) {
+            return None;
+        }
+        let cos_i = (1.0 - sin_i * sin_i).sqrt();
+        let cos_o = (1.0 - sin_o * sin_o).sqrt();
+        let d_beta = 1.0 - rho * cos_a / cos_i + eta * rho * cos_a / cos_o;
+        if sin_a < 1e-9 {
+            // Along the axis: no turn, and β ≈ β′·α (or π − β′·(π − α)).
+            return Some((w, d_beta * d_beta));
+        }
+        // w turns by δ = θ_o − θ_i towards increasing α, along ∂w/∂α = (w cos α − a)/sin α.
+        let sin_d = sin_o * cos_i - cos_o * sin_i;
+        let cos_d = cos_o * cos_i + sin_o * sin_i;
+        let e = (w * cos_a - a) / sin_a;
+        let w_out = (w * cos_d + e * sin_d).normalize();
+        let sin_b = sin_a * cos_d + cos_a * sin_d;
+        let j = (sin_b * d_beta / sin_a).abs();
+        j.is_finite().then_some((w_out, j))
+    }
+
     /// The exit direction of the ray from unit-frame point `q` (inside) along unit `w`, or
-    /// `None` where it is totally reflected.
+    /// `None` where it is totally reflected, by intersecting the sphere and refracting there:
+    /// the tests' reference for [`Self::exit_jacobian`].
+    #[cfg(test)]
     fn exit(&self, q: DVec3, w: DVec3) -> Option<DVec3> {
         let b = q.dot(w);
         let disc = b * b - (q.length_squared() - 1.0);
@@ -137,7 +193,8 @@ impl SphereProxy {
         if q.length_squared() >= 1.0 {
             return None;
         }
-        self.exit(q, wi.as_dvec3().normalize()).map(DVec3::as_vec3)
+        self.exit_jacobian(q, wi.as_dvec3().normalize())
+            .map(|(w, _)| w.as_vec3())
     }
 
     /// The direction from unit-frame point `q` whose refraction leaves along unit `w_out`.
@@ -222,7 +279,9 @@ impl SphereProxy {
             .map(DVec3::as_vec3)
     }
 
-    /// |dω_out/dω_in| of the exit map at (q, w), by central differences.
+    /// |dω_out/dω_in| of the intersecting exit map at (q, w), by central differences: the
+    /// tests' reference for [`Self::exit_jacobian`].
+    #[cfg(test)]
     fn jacobian(&self, q: DVec3, w: DVec3, w_out: DVec3) -> Option<f64> {
         let (u, v) = w.any_orthonormal_pair();
         let h = JACOBIAN_STEP;
@@ -243,7 +302,7 @@ impl SphereProxy {
             return 0.0;
         }
         let w = wi.as_dvec3().normalize();
-        let Some(w_out) = self.exit(q, w) else {
+        let Some((w_out, j)) = self.exit_jacobian(q, w) else {
             return 0.0;
         };
         // The solver's own root only (module documentation).
@@ -251,9 +310,6 @@ impl SphereProxy {
             Some(back) if back.dot(w) > (1.0 - 0.5 * ROUND_TRIP_TOLERANCE.powi(2)) => {}
             _ => return 0.0,
         }
-        let Some(j) = self.jacobian(q, w, w_out) else {
-            return 0.0;
-        };
         (f64::from(pdf_out(w_out.as_vec3())) * j) as f32
     }
 
@@ -276,8 +332,7 @@ impl SphereProxy {
         // The density of the direction as [`Self::pdf`] gives it, without its round trip:
         // the solver's root passes it by construction.
         let w = wi.as_dvec3().normalize();
-        let exit = self.exit(q, w)?;
-        let j = self.jacobian(q, w, exit)?;
+        let (exit, j) = self.exit_jacobian(q, w)?;
         let pdf = (f64::from(pdf_out(exit.as_vec3())) * j) as f32;
         (pdf > 0.0 && pdf.is_finite()).then_some(ProxySample { wi, pdf })
     }
@@ -343,6 +398,50 @@ mod tests {
             assert!(w.cross(n).dot(wo).abs() < 1e-5);
         }
         assert!(exits > N_POINTS / 2, "only {exits} exits");
+    }
+
+    /// The closed-form exit map is the ray–sphere intersection refracted by Snell's law, and
+    /// its Jacobian the central differences of that map, at random points and directions
+    /// (the points' distance from the centre spread over (0, 1), the centre itself too).
+    #[test]
+    fn closed_form_exit_matches_intersection() {
+        let s = proxy();
+        let mut rng = Pcg32::new(5, 6);
+        let (mut exits, mut reflected) = (0, 0);
+        for k in 0..N_POINTS {
+            let q = if k == 0 {
+                DVec3::ZERO
+            } else {
+                (inside(&mut rng, &s).as_dvec3() - s.center) / s.radius
+            };
+            let w = sample_uniform_sphere(rng.uniform2()).as_dvec3().normalize();
+            let closed = s.exit_jacobian(q, w);
+            let reference = s.exit(q, w);
+            match (closed, reference) {
+                (Some((w_out, j)), Some(r)) => {
+                    exits += 1;
+                    assert!((w_out - r).length() < 1e-9, "q {q}, w {w}: {w_out} vs {r}");
+                    // Central differences lose accuracy next to total reflection, where the
+                    // map's derivatives grow without bound: the tolerance grows with J.
+                    if let Some(j_ref) = s.jacobian(q, w, r) {
+                        assert!(
+                            (j - j_ref).abs() <= 1e-7 * j_ref.max(1.0).powi(2),
+                            "q {q}, w {w}: J {j} vs {j_ref}"
+                        );
+                    }
+                }
+                (None, None) => reflected += 1,
+                (c, r) => {
+                    // Only at the edge of total reflection may the two disagree.
+                    let sin_o = s.eta * q.cross(w).length();
+                    assert!((sin_o - 1.0).abs() < 1e-9, "q {q}, w {w}: {c:?} vs {r:?}");
+                }
+            }
+        }
+        assert!(
+            exits > N_POINTS / 2 && reflected > 0,
+            "{exits} exits, {reflected} reflected"
+        );
     }
 
     /// entry inverts exit: the solved direction leaves along the asked one.
@@ -447,7 +546,8 @@ mod tests {
             let w_out = w_out.normalize();
             let wi = s.entry_direction(p, w_out).expect("a solved direction");
             let q = s.local(p);
-            let j = s.jacobian(q, wi.as_dvec3(), w_out.as_dvec3()).unwrap();
+            // The closed form's J, counted against the intersecting exit map.
+            let (_, j) = s.exit_jacobian(q, wi.as_dvec3().normalize()).unwrap();
             let (cone_in, cone_out) = (0.05f64, 0.01f64);
             let frame = crate::math::Frame::from_z(wi);
             let mut hits = 0usize;
