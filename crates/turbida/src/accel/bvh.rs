@@ -32,6 +32,14 @@
 //! answered 9 %, since a third start on a boundary (after a crossing), a fifth run into the
 //! shell's voxels and the shadow rays to the environment leave the grid: at most 3 % of the
 //! render to gain before its own cost (a first form, one cube per query, cost +1.8 %).
+//! Also not kept: *clear balls*, the largest balls about the centres of the shapes' bounds
+//! that no primitive reaches into (exact point–triangle distances by a best-first search of
+//! the tree), so that a query from inside one culls every box it leaves before the ball's
+//! exit and skips the traversal if it ends before it. Few queries start inside one: 11 % on
+//! homo_dielectric_envmap (its flights mostly start on the glass, after a refraction), 19 %
+//! on homo_null_envmap, none on homo_emitter_inside_medium (the tori fill its sphere).
+//! Instructions +0.5 %, −1.5 % and +3.3 % (32², 16 spp): the distance tests of every query
+//! cost as much as the culling saved.
 
 use super::presplit;
 use super::segment::SegmentHits;
