@@ -174,6 +174,22 @@
 //! 4 % through the base; the paths that never scatter 39 % (16 % of the total is their pixel
 //! footprint), and escapes after an internal reflection 17 % (64², 64 spp, every escape
 //! scored by expectation, 6 seeds).
+//!
+//! **What is left on homo_dielectric_envmap with escape sampling** (64², 64 spp, 12 seeds,
+//! variance across seeds: 2.72e-3 per pixel and channel). The pixel footprint is 0.64e-3 of
+//! it (2.07e-3 with every camera ray through the pixel's centre). Of those 2.07e-3, by the
+//! last events before the light is scored: paths that never scatter 1.24e-3 (0.87e-3 of
+//! that after three or more surface events, almost all in the base, a disc in which light
+//! runs through chains of partial internal reflections), escapes after an internal
+//! reflection that follows a medium vertex 0.68e-3, the phase-sampled direct escapes 0.26e-3
+//! and the escape samples 0.19e-3 (negative covariances make up the difference). The noise is
+//! of the luminance: the variance of the channels' mean is 84 % of the channels'. Measured
+//! and not kept: splitting the specular chains further (both lobes at every delta
+//! crossing before the third or sixth event, the branch surviving its roulette with 4 or
+//! 8 times the reflection's probability): MSE −10.6 % for +33 % instructions (third
+//! event) and −13.7 % for +72 % (sixth); the first split's branch followed without its
+//! roulette: −3.2 % for +11 %; the Russian roulette's survival times 2: −3.1 % for +1.5 %,
+//! times 0.5: +35 % for −7 %.
 
 use std::ops::ControlFlow;
 
