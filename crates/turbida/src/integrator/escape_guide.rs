@@ -13,8 +13,9 @@
 //! Points are taken in the proxy's unit frame, q = (p − c)/R. A ray from q (|q| < 1) along
 //! the unit direction w_in meets the sphere at x, whose outward normal is x itself, and
 //! refracts out along the *exit direction* w_out (Snell's law with η = η_inside/η_outside),
-//! or is totally reflected (no exit direction). The map w_in ↦ w_out is [`SphereProxy::exit`];
-//! its inverse on the branch the solver finds is [`SphereProxy::entry`].
+//! or is totally reflected (no exit direction). The map w_in ↦ w_out is
+//! [`SphereProxy::exit_jacobian`]; its inverse on the branch the solver finds is
+//! [`SphereProxy::entry`].
 //!
 //! # The density
 //! Drawing w_out with density p_out (per steradian) and taking w_in = entry(w_out) gives w_in
@@ -41,8 +42,9 @@
 //!
 //! (β′(α)² on the axis). [`SphereProxy::exit_jacobian`] evaluates both with three square
 //! roots; the tests hold them to the ray–sphere intersection and Snell's law, and to central
-//! differences of that map, which cost five exits per Jacobian before (homo_dielectric_envmap:
-//! the exits and Jacobians were 9 % of the render's cycles).
+//! differences of that map, which took five intersecting exits per density before
+//! (homo_dielectric_envmap: those exits were 3 % of the render's cycles, the Newton solve of
+//! `entry` is 6 %).
 use crate::math::Vec3;
 use glam::DVec3;
 
