@@ -13,8 +13,8 @@ defines); the max depth is the scene's own (``--max-depth`` overrides it for the
 every core. Each renderer is timed warm: one warm-up render (Mitsuba's LLVM variants compile
 their kernels then), then the fastest of ``--repeats`` timed renders, taken in interleaved rounds
 (turbida, each Mitsuba variant, turbida, ...) so that a slow spell of the host falls on every
-renderer alike (the host's noise moved single timings by up to 45 % between runs). The peer scenes wrap their
-integrator in ``moment``; for Mitsuba the inner integrator is rebuilt from its parameters and
+renderer alike (the host's noise moved single timings by up to 45 % between runs). The peer
+scenes wrap their integrator in ``moment``; for Mitsuba the inner integrator is rebuilt from its parameters and
 rendered directly, so the extra moment AOVs are not timed (turbida ignores ``moment``).
 turbida is timed through its Python module (``turbida.render``), or with ``--turbida-cli``
 through the CLI binary, taking the render time the CLI prints (loading and writing excluded).
@@ -253,27 +253,15 @@ def timed_rounds(renderers: dict, repeats: int) -> dict:
 
 
 def thread_scaling(sc: Scene, spp: int, repeats: int) -> dict:
-    """Fastest of ``repeats`` renders with 1 and with 2 threads, interleaved (1, 2, 1, 2, ...) so
-    that a change in the machine's load hits both alike; same scene, spp and seed."""
-    import turbida
-
-    if not TURBIDA_CLI:
-        scene = turbida.load_file(sc.path, **sc.defines)
-        turbida.render(scene, spp=spp, seed=BENCH_SEED + 1000, threads=2)  # warm-up
-    best = {1: math.inf, 2: math.inf, None: math.inf}
-    all_times = {1: [], 2: [], None: []}
-    for _ in range(repeats):
-        for th in (1, 2, None):
-            if TURBIDA_CLI:
-                _, dt = turbida_cli_render(sc, spp, BENCH_SEED, th)
-            else:
-                t0 = time.perf_counter()
-                turbida.render(scene, spp=spp, seed=BENCH_SEED, threads=th)
-                dt = time.perf_counter() - t0
-            best[th] = min(best[th], dt)
-            all_times[th].append(dt)
-    return {"scene": sc.name, "spp": spp, "repeats": repeats, "t1": best[1], "t2": best[2], "t_all": best[None],
-            "speedup": best[1] / best[2], "times_1": all_times[1], "times_2": all_times[2], "times_all": all_times[None]}
+    """Fastest of ``repeats`` renders with 1 and with 2 threads (and all cores), in interleaved
+    rounds (`timed_rounds`) so that a change in the machine's load hits both alike; same
+    scene, spp and seed."""
+    counts = {"1": 1, "2": 2, "all": None}
+    timed = timed_rounds({k: turbida_renderer(sc, spp, th) for k, th in counts.items()}, repeats)
+    best = {k: timed[k][1] for k in counts}
+    return {"scene": sc.name, "spp": spp, "repeats": repeats, "t1": best["1"], "t2": best["2"], "t_all": best["all"],
+            "speedup": best["1"] / best["2"], "times_1": timed["1"][2], "times_2": timed["2"][2],
+            "times_all": timed["all"][2]}
 
 
 def peak_rss_kib(cmd: list[str]) -> tuple[int, int, float]:
